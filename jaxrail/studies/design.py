@@ -3,8 +3,8 @@
 :func:`tune` works in the reparametrized design box of :mod:`jaxrail.studies.box` (every iterate inside the
 bounds, positive quantities on a log scale) and minimises ``L(z) = log(V_c / target)^2 + weight * mean((z - z0)^2)``
 with an optax optimizer: the first term reaches the target, the second keeps the design near its nominal values.
-Once within 10 % of the target (``polish=True``), each further step is a Gauss-Newton step of optimistix on the one
-residual ``f(z) = log(V_c / target)`` with a backtracking (Armijo) line search: with one equation and several
+Once within 10 % of the target (``polish=True``), each further step is a Gauss-Newton step on the one residual
+``f(z) = log(V_c / target)`` with a backtracking (Armijo) line search: with one equation and several
 unknowns the Newton step is the minimum-norm correction ``dz = -f grad f / |grad f|^2``, a projection onto the surface
 ``V_c = target`` that converges quadratically and moves the design as little as possible. Both count as steps.
 
@@ -15,6 +15,10 @@ and random points of the box) and returns the nominal one if it converges, else 
 If the target is not met, the reachable range over the box is estimated (:func:`~jaxrail.maximize_critical_speed`
 from several starts) and :class:`UnreachableTargetError` says whether the target lies outside it.
 
+Every step evaluates the critical speed through two compiled batch functions, ``f`` and ``(f, grad f)`` over the
+starts; the optimizer's update, the projection and its line search run on the host around them, so a tuning run
+compiles the speed function twice (value and gradient), whatever the number of steps.
+
 Derivatives of the critical speed come from :func:`jaxrail.critical_speed` (implicit function theorem), so each
 step costs about two critical-speed evaluations.
 """
@@ -23,15 +27,12 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Callable
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
-import lineax as lx
 import numpy as np
 import optax
-import optimistix as optx
 
 from .box import (TuneHistory, _apply, _check_start, _random_starts, _setup, _speed_fn, _weighted,
                   default_bounds, optimizer_update)
@@ -56,79 +57,45 @@ def _f(fn, p0, free, mp, log_target, z):
     return jnp.log(fn(_apply(p0, free, mp.x(z)))) - log_target
 
 
-def _loss_grad(fn, p0, free, mp, z0, log_target, weight, z):
-    def loss(z):
-        f = _f(fn, p0, free, mp, log_target, z)
-        return f**2 + weight * jnp.mean((z - z0) ** 2), f
+def _project(f, grad, f_at, Z, rows, tries=12, slope=0.1):
+    """One Gauss-Newton projection step of the rows ``rows`` of ``Z`` onto ``f = 0``: ``(Z_new, f_new, moved)``.
 
-    return jax.value_and_grad(loss, has_aux=True)(z)
-
-
-def _quiet(**_):
-    pass
-
-
-class _Projection(optx.AbstractGaussNewton):
-    """Gauss-Newton with a backtracking Armijo search, for the one residual ``log(V_c / target)``.
-
-    The Newton step solves the 1 x n linearisation by QR (lineax), which for a wide system is the minimum-norm
-    solution ``-f grad f / |grad f|^2``; the search halves it until ``|f|`` falls by about ``0.1 t`` (``t`` the step
-    fraction), and rejects NaN (a trial outside the model's validity).
+    The step is the minimum-norm solution ``dz = -f grad f / |grad f|^2`` of the 1 x n linearisation; a backtracking
+    (Armijo) search halves it until ``f(z + t dz)^2 <= (1 - 2 slope t) f^2`` (the residual ``|f|`` falls by about
+    ``slope t``), ``tries`` trial lengths at most, and rejects NaN (a trial outside the model's validity). A row
+    where no trial is accepted keeps ``z`` (``moved`` False). ``f_at`` evaluates ``f`` on a batch of designs: the
+    search reuses the compiled batch function of the optimizer steps.
     """
-
-    rtol: float = 0.0
-    atol: float = 0.0
-    norm: Callable = optx.max_norm
-    descent: optx.NewtonDescent = optx.NewtonDescent(linear_solver=lx.QR())
-    search: optx.BacktrackingArmijo = optx.BacktrackingArmijo(decrease_factor=0.5, slope=0.1)
-    verbose: Callable[..., None] = _quiet
-
-
-def _project(fn, p0, free, mp, log_target, z, active, tries=12):
-    """One accepted projection step from ``z`` (``tries`` trial lengths at most): ``(z_new, f(z_new), moved)``.
-
-    The optimistix solver is stepped by hand so that each of ``tune``'s steps is one accepted Gauss-Newton step:
-    its first ``step`` evaluates ``f`` and ``grad f`` at ``z`` and forms the Newton step, each further one evaluates a
-    trial and returns the last accepted point (``z`` itself until a trial is accepted).
-    """
-    solver = _Projection()
-
-    def residual(y, args):
-        return _f(fn, p0, free, mp, log_target, y)[None], None
-
-    options, tags = {"jac": "bwd"}, frozenset()
-    f_struct = jax.ShapeDtypeStruct((1,), z.dtype)
-    state = solver.init(residual, z, None, options, f_struct, None, tags)
-    y, state, _ = solver.step(residual, z, None, options, state, tags)
-
-    def trying(carry):
-        y, _, i = carry
-        return active & jnp.all(y == z) & (i < tries)
-
-    def trial(carry):
-        y, state, i = carry
-        y, state, _ = solver.step(residual, y, None, options, state, tags)
-        return y, state, i + 1
-
-    y, _, _ = jax.lax.while_loop(trying, trial, (y, state, 0))
-    moved = jnp.any(y != z)
-    return y, _f(fn, p0, free, mp, log_target, y), moved
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dz = -f[:, None] * grad / np.sum(grad**2, axis=1, keepdims=True)
+    Z = np.asarray(Z)
+    Z_new, f_new = Z.copy(), f.copy()
+    pending = rows & np.all(np.isfinite(dz), axis=1)
+    moved = np.zeros_like(rows)
+    t = np.ones(f.shape)
+    for _ in range(tries):
+        if not pending.any():
+            break
+        Z_try = np.where(pending[:, None], Z + t[:, None] * dz, Z)
+        f_try = f_at(Z_try)
+        ok = pending & np.isfinite(f_try) & (f_try**2 <= (1.0 - 2.0 * slope * t) * f**2)
+        Z_new[ok], f_new[ok] = Z_try[ok], f_try[ok]
+        moved |= ok
+        pending &= ~ok
+        t = np.where(pending, 0.5 * t, t)
+    return Z_new, f_new, moved
 
 
-# the batch functions compile once per (speed function, free names, parameter structure), not once per call
+# the batch functions compile once per (speed function, free names, parameter structure), not once per call; the
+# optimizer, the projection and the search all evaluate through these two
 @eqx.filter_jit
-def _loss_grad_b(fn, p0, free, mp, z0, log_target, weight, Z):
-    return jax.vmap(lambda z: _loss_grad(fn, p0, free, mp, z0, log_target, weight, z))(Z)
+def _f_grad_b(fn, p0, free, mp, log_target, Z):
+    return jax.vmap(jax.value_and_grad(lambda z: _f(fn, p0, free, mp, log_target, z)))(Z)
 
 
 @eqx.filter_jit
-def _f_value_b(fn, p0, free, mp, z0, log_target, weight, Z):
+def _f_value_b(fn, p0, free, mp, log_target, Z):
     return jax.vmap(lambda z: _f(fn, p0, free, mp, log_target, z))(Z)
-
-
-@eqx.filter_jit
-def _project_b(fn, p0, free, mp, z0, log_target, weight, Z, active):
-    return jax.vmap(lambda z, a: _project(fn, p0, free, mp, log_target, z, a))(Z, active)
 
 
 @eqx.filter_jit
@@ -194,20 +161,23 @@ def tune(p0, target, free=("C", "A", "Gamma"), optimizer=None, steps: int = 300,
     optimizer = optax.adam(1e-2) if optimizer is None else optimizer
     free, box, mp, z0 = _setup(p0, free, bounds)
     mp, z0 = _weighted(mp, z0, free, weights)
-    V0 = float(fn(p0))
-    _check_start(V0, "tune")
     log_target = math.log(target)
-
-    lt, w = jnp.asarray(log_target), jnp.asarray(weight, float)
+    lt, w = jnp.asarray(log_target), float(weight)
     K = max(int(starts), 1)
     Z = _random_starts(mp, z0, K, seed)  # the nominal design, then random points of the box
-    args = (fn, p0, free, mp, z0, lt, w)
+    args = (fn, p0, free, mp, lt)
+
+    def f_at(Z):
+        return np.asarray(_f_value_b(*args, jnp.asarray(Z)))
+
+    f = f_at(Z)
+    _check_start(float(np.exp(f[0]) * target), "tune")  # row 0 is the nominal design
     state = optimizer.init(Z)
     scale = np.ones(K)
     adam_until = np.zeros(K, int)
     polish_from = np.full(K, -1)
     done_at = np.full(K, -1)
-    f = np.asarray(_f_value_b(*args, Z))
+    zc = np.asarray(z0)
     hist_f, hist_Z = [f], [np.asarray(Z)]
     done = np.abs(np.expm1(f)) < rtol
     done_at[done] = 0
@@ -216,27 +186,29 @@ def tune(p0, target, free=("C", "A", "Gamma"), optimizer=None, steps: int = 300,
         if done.any() and k - done_at[done].min() >= 100:  # a start converged: the nominal one gets 100 more steps
             break
         k += 1
-        (_, _), g = _loss_grad_b(*args, Z)
+        _, grad_f = _f_grad_b(*args, Z)
+        grad_f = np.asarray(grad_f)
+        Zh = np.asarray(Z)
+        g = 2.0 * f[:, None] * grad_f + 2.0 * w * (Zh - zc) / Zh.shape[1]  # d/dz of f^2 + w mean((z - z0)^2)
         live = ~done
         use_polish = polish & (np.abs(f) < 0.1) & (k >= adam_until) & live
         use_adam = live & ~use_polish
-        g = jnp.where(jnp.asarray(use_adam)[:, None], g, 0.0)
+        g = jnp.asarray(np.where(use_adam[:, None], g, 0.0))
         Z_adam, state = _opt_update(optimizer, g, state, Z, jnp.asarray(scale)[:, None])
-        f_adam = np.asarray(_f_value_b(*args, Z_adam))
+        f_adam = f_at(Z_adam)
         bad = use_adam & ~np.isfinite(f_adam)  # left the model's validity (NaN): reject, halve that start's steps
         scale[bad] *= 0.5
-        Z_new = jnp.where(jnp.asarray(use_adam & ~bad)[:, None], Z_adam, Z)
+        Z_new = np.where((use_adam & ~bad)[:, None], np.asarray(Z_adam), Zh)
         f_new = np.where(use_adam & ~bad, f_adam, f)  # f stays the value at Z, row by row: no re-evaluation
         if use_polish.any():
             polish_from[use_polish & (polish_from < 0)] = k
-            Z_gn, f_gn, moved = _project_b(*args, Z, jnp.asarray(use_polish))
-            ok = use_polish & np.asarray(moved)
-            Z_new = jnp.where(jnp.asarray(ok)[:, None], Z_gn, Z_new)
-            f_new = np.where(ok, np.asarray(f_gn), f_new)
+            Z_gn, f_gn, ok = _project(f, grad_f, f_at, Zh, use_polish)
+            Z_new = np.where(ok[:, None], Z_gn, Z_new)
+            f_new = np.where(ok, f_gn, f_new)
             # V_c is only piecewise smooth (the lowest of several crossings; it jumps where a window of instability
             # closes): where the linearisation misleads, let the optimizer move along the ridge, then polish again
             adam_until[use_polish & ~ok] = k + 25
-        Z, f = Z_new, f_new
+        Z, f = jnp.asarray(Z_new), f_new
         hist_f.append(f)
         hist_Z.append(np.asarray(Z))
         newly = live & (np.abs(np.expm1(f)) < rtol)
