@@ -16,8 +16,9 @@ braked cases, whose centred state is not an equilibrium), the nonlinear critical
 the grid step, printed), and the limit-cycle amplitude at 1.1 x the linear critical speed of the unbraked model of
 the same order. Writes ``second_order.csv``, ``second_order.md`` (the table) and ``second_order.png`` to ``--out``.
 
-Run: ``python experiments/second_order.py --out out`` (defaults: 5 speeds, 5 s runs; the second-order model's
-compilation dominates: several minutes on 2 cores).
+Run: ``python experiments/second_order.py --out out`` (defaults: 26 speeds from 0.80 to 1.05 x the core V_c, 5 s
+runs, decelerations 0.5, 1 and 2 m/s^2; about 4 minutes on 2 cores, mostly the second-order model's compilation).
+A large offset that still decays at a speed prints "none up to" the grid's top speed.
 """
 
 from __future__ import annotations
@@ -43,11 +44,11 @@ def _finite(x):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=5, help="speeds in the bifurcation grid")
+    ap.add_argument("--n", type=int, default=26, help="speeds in the bifurcation grid")
     ap.add_argument("--t1", type=float, default=5.0, help="run length of the bifurcation runs [s]")
-    ap.add_argument("--decelerations", type=float, nargs="*", default=[1.0], help="braking levels [m/s^2]")
-    ap.add_argument("--lo", type=float, default=0.55, help="grid start as a fraction of the core V_c")
-    ap.add_argument("--hi", type=float, default=1.15, help="grid end as a fraction of the core V_c")
+    ap.add_argument("--decelerations", type=float, nargs="*", default=[0.5, 1.0, 2.0], help="braking levels [m/s^2]")
+    ap.add_argument("--lo", type=float, default=0.80, help="grid start as a fraction of the core V_c")
+    ap.add_argument("--hi", type=float, default=1.05, help="grid end as a fraction of the core V_c")
     ap.add_argument("--out", default="out")
     args = ap.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
@@ -99,8 +100,10 @@ def main(argv=None):
     lines = ["| model | linear V_c [m/s] | nonlinear V_c [m/s] | limit-cycle amplitude [mm] at 1.1 V_c |",
              "|---|---|---|---|"]
     for row in rows:
-        lines.append(f"| {row['case']} | {row['linear_vc']:.1f} | {row['nonlinear_vc']:.1f} "
-                     f"(grid {row['resolution']:.1f}) | {row['amplitude_mm']:.2f} (at {row['speed_amp']:.1f} m/s) |")
+        lin = f"{row['linear_vc']:.1f}" if np.isfinite(row["linear_vc"]) else "- (not an equilibrium)"
+        nonlin = (f"{row['nonlinear_vc']:.1f} (grid {row['resolution']:.1f})" if np.isfinite(row["nonlinear_vc"])
+                  else f"none up to {grid[-1]:.1f}")
+        lines.append(f"| {row['case']} | {lin} | {nonlin} | {row['amplitude_mm']:.2f} (at {row['speed_amp']:.1f} m/s) |")
     with open(os.path.join(args.out, "second_order.md"), "w") as fh:
         fh.write("\n".join(lines) + "\n")
     print("\n".join(lines))
