@@ -1,7 +1,7 @@
 """The second-order model (45,1): energy balance, reduction to the first-order model, gradients, bad input.
 
 One compiled energy run (free speed, buffer force 0, Tsit5 on the state with the non-conservative work appended)
-serves the conservative and the dissipative runs (the damper rate and creep scale are array leaves), the
+serves the conservative and the dissipative 10 s runs (the damper rate and creep scale are array leaves), the
 trajectory comparison with the first-order model and the forward-mode gradient (whose finite differences reuse it).
 Measured on 2 shared cores: 48 s for this file and test_second_order_numpy.py with JAX's persistent cache warm,
 140 s cold.
@@ -26,7 +26,7 @@ def _energy_run(model, y0, t1):
     power at the start (the pointwise identity), the centred state's energy and whether the solve succeeded.
     Traced with equinox's checks as NaN (no host callbacks), so that JAX's persistent cache keeps the program."""
     with _checks_as_nan():
-        return _energy_run_jit(model, y0, t1)
+        return _energy_run_jit(model, y0, jnp.asarray(t1, dtype=float))  # t1 traced: one program for every length
 
 
 @eqx.filter_jit
@@ -75,13 +75,20 @@ def test_energy_identity_at_a_state(start):
     assert float(P0) == 0.0 and abs(float(dE0)) < 1e-9 * abs(float(dE)), dE0
 
 
+# the energy balance over 10 s runs (measured: residual 4.0 rtol without dampers and creep, 0.002 rtol of the work
+# with them); the trajectory comparison and the gradient over 0.5 s, on the same compiled program
 @pytest.fixture(scope="module")
 def conservative(start):
-    return _energy_run(_model(0.0, 0.0), start, 0.5)
+    return _energy_run(_model(0.0, 0.0), start, 10.0)
 
 
 @pytest.fixture(scope="module")
 def dissipative(start):
+    return _energy_run(_model(), start, 10.0)
+
+
+@pytest.fixture(scope="module")
+def dissipative_short(start):
     return _energy_run(_model(), start, 0.5)
 
 
@@ -108,6 +115,19 @@ def test_energy_balance_with_dampers_and_creep(dissipative):
     assert float(W[-1]) < 0 and res < 10 * RTOL, (W[-1], res)
 
 
+def test_forward_speed_is_the_free_speed(dissipative):
+    # traction=0: the speed is free; the model's forward speed (what jr.simulate reports as Simulation.speed) is
+    # V0 plus the state's s' deviation, and dampers and creep slow the vehicle: their work W [J] (negative) comes
+    # out of the forward kinetic energy, dV ~ W / (M V) with M the translating mass and spin inertias
+    model = _model()
+    args, nq = model.solver_args(V), model.n_coordinates
+    ys, W = dissipative[0], dissipative[2]
+    ts = np.linspace(0.0, 10.0, 11)
+    v = np.array([float(model.forward_speed(t, y, args)) for t, y in zip(ts, ys)])
+    np.testing.assert_allclose(v, V + np.asarray(ys[:, nq]), rtol=0, atol=1e-12)
+    assert v[-1] < V and float(W[-1]) < 0
+
+
 def test_power_terms_sign(dissipative):
     # dampers and creep dissipate; no torque, no buffer force
     p = dissipative[4]
@@ -115,10 +135,10 @@ def test_power_terms_sign(dissipative):
     assert float(p["drive"]) == 0.0 and float(p["traction"]) == 0.0
 
 
-def test_small_amplitude_trajectory_matches_first_order(dissipative, start):
+def test_small_amplitude_trajectory_matches_first_order(dissipative_short, start):
     # the free-running second-order vehicle against the first-order model at constant speed: differences are the
     # wheelset roll inertia (3e-4 of the lateral mass), the speed change (second order) and the spin relaxation
-    ys = dissipative[0]
+    ys = dissipative_short[0]
     fo = jr.simulate(jr.FirstOrderModel(jr.examples.two_axle()), V, 0.5, state0=jnp.zeros(10).at[0].set(0.003)
                      .at[5].set(0.02).at[6].set(0.01), n_save=11, rtol=RTOL, atol=ATOL)
     v2, v1 = np.asarray(ys[:, 1]), np.asarray(fo.states[:, 0])

@@ -53,7 +53,8 @@ class Simulation(eqx.Module):
 
     Fields: ``ts`` (n_save,) [s]; ``states`` (n_save, n_state) (report sign, SI; ``inf`` after a terminating
     event); ``y`` (n_save, n) wheelset lateral shift relative to the track [m] (positive to the left, geometry
-    convention); ``YQ`` (n_save, n); ``lateral_acceleration`` (n_save,) [m/s^2]; ``speed`` (n_save,) [m/s];
+    convention); ``YQ`` (n_save, n); ``lateral_acceleration`` (n_save,) [m/s^2]; ``speed`` (n_save,) [m/s] (the
+    model's forward speed: prescribed, or free for a model with the forward motion as a coordinate);
     ``traction`` (n_save,) [N] (52,10); ``amplitude`` [m], ``rms_acceleration`` [m/s^2], ``max_YQ`` [-];
     ``flange_contact`` (bool), ``result`` (int, :class:`SimulationResult`), ``num_steps`` (int), ``final_state``.
     """
@@ -167,6 +168,7 @@ def _solve(model, V0, acc, x0, t1, ts, derail_limit, tail, yq_limit, dt0, max_st
     ok_row = jnp.all(jnp.isfinite(ys), axis=-1)
     ysafe = jnp.where(ok_row[:, None], ys, 0.0)
     diag = jax.vmap(lambda t, y: model.diagnostics(t, y, args))(ts, ysafe)
+    speed = jax.vmap(lambda t, y: model.forward_speed(t, y, args))(ts, ysafe)
     nan = jnp.nan
     y_ax = jnp.where(ok_row[:, None], diag.y, nan)
     YQ = jnp.where(ok_row[:, None], diag.YQ, nan)
@@ -190,7 +192,8 @@ def _solve(model, V0, acc, x0, t1, ts, derail_limit, tail, yq_limit, dt0, max_st
                   jnp.where(~finite, RESULT.nonfinite, jnp.where(max_yq > yq_limit, RESULT.nadal, RESULT.ok))))
     last = jnp.max(jnp.where(ok_row, jnp.arange(ts.shape[0]), 0))
     return Simulation(
-        ts=ts, states=ys, y=y_ax, YQ=YQ, lateral_acceleration=acc_lat, speed=V0 + acc * ts,
+        ts=ts, states=ys, y=y_ax, YQ=YQ, lateral_acceleration=acc_lat,
+        speed=jnp.where(ok_row, speed, V0 + acc * ts),
         traction=jnp.where(ok_row, diag.traction, nan), amplitude=amplitude, rms_acceleration=rms,
         max_YQ=max_yq, flange_contact=flange, result=code.astype(jnp.int32), num_steps=sol.stats["num_steps"],
         final_state=ys[last],

@@ -112,6 +112,11 @@ class AbstractVehicleModel(eqx.Module):
         """Lateral shift of each wheelset relative to the track [m], positive left; default via diagnostics."""
         return self.diagnostics(t, y, args).y
 
+    def forward_speed(self, t, y, args) -> Array:
+        """The vehicle's forward speed [m/s] at ``(t, y)``; default the prescribed ``V(T) = V0 + a T`` of
+        :meth:`solver_args` (a model with the forward motion as a coordinate returns its rate)."""
+        return args[0] + args[1] * t
+
     def energy(self, t, y, args) -> Array:
         """Mechanical energy [J] where the model defines one."""
         raise NotImplementedError(f"{type(self).__name__} does not define a mechanical energy.")

@@ -457,6 +457,10 @@ class SecondOrderModel(AbstractVehicleModel):
                            Ty=wh["Ty"], Y=Y, Q=Qv, H=-jnp.sum(Y, axis=-1), creepage_x=wh["nu_x"],
                            creepage_y=wh["nu_y"])
 
+    def forward_speed(self, t, y, args) -> Array:
+        """``s'`` [m/s]: the held ``V0 + a T`` with ``traction="hold"``, else the free speed of the motion."""
+        return self.coordinates(t, y, args)[1][0]
+
     def lateral_shifts(self, t, y, args) -> Array:
         q, _ = self.coordinates(t, y, args)
         a = self.vehicle.axle_positions
