@@ -13,8 +13,8 @@
     side, one run after the other on a subsample of ``--baseline-runs`` speeds, extrapolated to all runs;
     agreement of the leading wheelset's lateral displacement on the common save grid.
 
-Ratios are printed including and excluding jaxrail's compilation (the issue's goals: >= 1000x and >= 30x);
-``bench_bogie.json`` goes to ``--out``. Defaults are the issue's sizes (10 000 sets, 256 runs); on a 2-core CPU
+Ratios are printed including and excluding jaxrail's compilation (goals: >= 1000x and >= 30x);
+``bench_bogie.json`` goes to ``--out``. Defaults are the full sizes (10 000 sets, 256 runs); on a 2-core CPU
 that takes tens of minutes: shrink with ``--n``, ``--runs``, ``--t1``, or run one part with ``--only``. The
 first calls reuse JAX's persistent compilation cache when an earlier run of the same sizes filled it: run with
 ``JAXRAIL_CACHE_DIR=off`` to time a cold compilation.

@@ -71,7 +71,7 @@ from .studies.result import SweepResult as SweepResult  # noqa: E402
 from .studies.result import load_sweep as load_sweep  # noqa: E402
 from .studies.sweep import sweep as sweep  # noqa: E402
 
-# L4: the first-order nonlinear model (52,8) in the time domain (issue 6)
+# L4-L5: the nonlinear models in the time domain (first order (52,8), suspended, second order (45,1))
 from .geometry import CircularGeometry as CircularGeometry  # noqa: E402
 from .models.first_order import FirstOrderModel as FirstOrderModel  # noqa: E402
 from .models.suspended import SuspendedModel as SuspendedModel  # noqa: E402
