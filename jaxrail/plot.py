@@ -422,6 +422,10 @@ def bifurcation(diagram, linear_speed: float | None = None, title: str | None = 
         amp = 1e3 * np.asarray(amp, dtype=float)
         fmt = style.pop("fmt")
         a.plot(V, amp, fmt, label=f"from y0 = {1e3 * float(y0):.1f} mm" if np.isfinite(amp).any() else None, **style)
+    rest = diagram.at_rest_off_centre(True) | diagram.at_rest_off_centre(False)
+    if rest.any():
+        a.plot(V[rest], np.zeros(rest.sum()), "v", color="tab:purple", ms=7,
+               label=f"at rest off-centre, no cycle ({int(rest.sum())})")
     failed = ~np.isfinite(np.asarray(diagram.amplitude_large, dtype=float))
     if failed.any():
         a.plot(V[failed], np.zeros(failed.sum()), "x", color="tab:red",

@@ -8,6 +8,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import equinox as eqx
 import numpy as np
 
 import jaxrail as jr
@@ -207,6 +208,17 @@ def test_time_history_and_bifurcation_labels_and_legends():
     (ax,) = fig.axes
     assert _legend(ax) == ["from y0 = 5.0 mm", "from y0 = 1.0 mm", "run without amplitude (1)",
                            "linear V_c (54,23b) = 55.0 m/s"]
+    _legend_matches_artists(ax)
+
+    # runs that end without a cycle but off-centre (mean shift beyond the threshold) are marked, not drawn as stable
+    diag = eqx.tree_at(lambda d: (d.offset_large, d.offset_small), diag,
+                       (np.array([0.0, -5.6e-3, 0.0, 0.0, np.nan]), np.array([5.6e-3, 0.0, 0.0, 0.0, np.nan])),
+                       is_leaf=lambda x: x is None)
+    np.testing.assert_array_equal(diag.at_rest_off_centre(True), [False, True, False, False, False])
+    np.testing.assert_array_equal(diag.at_rest_off_centre(False), [True, False, False, False, False])
+    fig = plot.bifurcation(diag)
+    (ax,) = fig.axes
+    assert "at rest off-centre, no cycle (2)" in _legend(ax)
     _legend_matches_artists(ax)
 
 

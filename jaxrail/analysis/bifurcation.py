@@ -40,7 +40,10 @@ class BifurcationDiagram(eqx.Module):
     """Limit-cycle amplitude against speed (SI). ``amplitude_large``/``amplitude_small`` [m] (B,): from the large
     and small initial offsets; ``decay_large`` (B,) ratio of the last quarter's amplitude to the previous quarter's;
     ``result_large``/``result_small`` result codes; ``critical_speed`` [m/s] (``nan`` if no cycle on the grid, in
-    which case ``V_nl`` is above the grid); ``resolution`` [m/s]; ``threshold`` [m]; ``y0_large``, ``y0_small`` [m].
+    which case ``V_nl`` is above the grid); ``resolution`` [m/s]; ``threshold`` [m]; ``y0_large``, ``y0_small`` [m];
+    ``offset_large``/``offset_small`` [m] (B,): the leading wheelset's mean lateral shift over the last quarter. A
+    run with no cycle but ``|offset| > threshold`` has come to rest off-centre (e.g. steadily against a flange),
+    which is not the centred stable motion (:meth:`at_rest_off_centre`).
     """
 
     speeds: Array
@@ -54,6 +57,18 @@ class BifurcationDiagram(eqx.Module):
     threshold: Array
     y0_large: Array
     y0_small: Array
+    offset_large: Array | None = None
+    offset_small: Array | None = None
+
+    def at_rest_off_centre(self, large: bool = True) -> np.ndarray:
+        """(B,) bool: the run from the large (or small) offset ended without a cycle above ``threshold`` but with the
+        leading wheelset's mean shift beyond it (a steady off-centre state, not centred stability)."""
+        amp = np.asarray(self.amplitude_large if large else self.amplitude_small, dtype=float)
+        off = self.offset_large if large else self.offset_small
+        if off is None:
+            return np.zeros(amp.shape, bool)
+        thr = float(self.threshold)
+        return (amp <= thr) & (np.abs(np.asarray(off, dtype=float)) > thr)
 
 
 def _windows(y, ts, t1):
@@ -64,7 +79,7 @@ def _windows(y, ts, t1):
         yy = np.where(w, y, np.nan)
         return 0.5 * (np.nanmax(yy, axis=-1) - np.nanmin(yy, axis=-1))
 
-    return amp(q3), amp(q2)
+    return amp(q3), amp(q2), np.nanmean(np.where(q3, y, np.nan), axis=-1)
 
 
 def bifurcation_diagram(model: AbstractVehicleModel, speeds, *, t1: float = 20.0, y0_large: float | None = None,
@@ -98,10 +113,11 @@ def bifurcation_diagram(model: AbstractVehicleModel, speeds, *, t1: float = 20.0
                    stepsize_controller=stepsize_controller)
     y = np.asarray(out.y[..., 0])
     ts = np.asarray(out.ts[0])
-    a3, a2 = _windows(y, ts, t1)
+    a3, a2, off = _windows(y, ts, t1)
     res = np.asarray(out.result)
     ok = (res == SimulationResult.OK) | (res == SimulationResult.NADAL)
     a3 = np.where(ok, a3, np.nan)
+    off = np.where(ok, off, np.nan)
     decay = a3 / np.where(a2 > 0, a2, np.nan)
     hunting = ok[:B] & (a3[:B] > threshold) & (decay[:B] > 0.97)
     vnl = float(V[np.argmax(hunting)]) if hunting.any() else float("nan")
@@ -109,7 +125,8 @@ def bifurcation_diagram(model: AbstractVehicleModel, speeds, *, t1: float = 20.0
     return BifurcationDiagram(speeds=f(V), amplitude_large=f(a3[:B]), amplitude_small=f(a3[B:]),
                               decay_large=f(decay[:B]), result_large=f(res[:B]), result_small=f(res[B:]),
                               critical_speed=f(vnl), resolution=f(float(np.max(np.diff(V)))), threshold=f(threshold),
-                              y0_large=f(yl), y0_small=f(y0_small))
+                              y0_large=f(yl), y0_small=f(y0_small), offset_large=f(off[:B]),
+                              offset_small=f(off[B:]))
 
 
 class RampDown(eqx.Module):
