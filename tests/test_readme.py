@@ -11,7 +11,8 @@ The rule (also stated in the README):
   ``python -m pytest`` are not run.
 
 Each section runs in its own empty temporary directory, so a snippet that reads a file by a path relative to the
-repository root fails here.
+repository root fails here. The shell commands are run by tests/test_readme_commands.py (a file of its own, so
+that the two halves can run on different test workers).
 """
 
 from __future__ import annotations
@@ -81,11 +82,3 @@ def test_python_blocks_of_a_section_run(heading, code, tmp_path):
     proc = subprocess.run([sys.executable, str(script)], cwd=tmp_path, env=_env(), capture_output=True, text=True,
                           timeout=900)
     assert proc.returncode == 0, f"README section {heading!r} failed:\n{code}\n--- stderr ---\n{proc.stderr[-4000:]}"
-
-
-@pytest.mark.parametrize("heading, commands", BASH, ids=[h for h, _ in BASH])
-def test_jaxrail_commands_of_a_section_run(heading, commands, tmp_path):
-    for command in commands:
-        proc = subprocess.run(command, shell=True, cwd=tmp_path, env=_env(), capture_output=True, text=True,
-                              timeout=900)
-        assert proc.returncode == 0, f"README section {heading!r}: {command!r} failed:\n{proc.stderr[-4000:]}"
