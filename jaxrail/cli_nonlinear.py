@@ -295,6 +295,10 @@ def cmd_bifurcation(args, veh, title) -> int:
         "decay_large": [_finite_or_none(d) for d in decay],
         "result_large": rl,
         "result_small": rs,
+        "offset_large_mm": [_finite_or_none(1e3 * float(o)) for o in np.asarray(diag.offset_large)],
+        "offset_small_mm": [_finite_or_none(1e3 * float(o)) for o in np.asarray(diag.offset_small)],
+        "at_rest_off_centre_large": diag.at_rest_off_centre(True).tolist(),
+        "at_rest_off_centre_small": diag.at_rest_off_centre(False).tolist(),
         "nonlinear_critical_speed_m_per_s": _finite_or_none(vnl),
         "interval": fold,
         "resolution_m_per_s": res,
@@ -307,6 +311,7 @@ def cmd_bifurcation(args, veh, title) -> int:
         np.savez(args.out, speeds=V, amplitude_large=np.asarray(diag.amplitude_large),
                  amplitude_small=np.asarray(diag.amplitude_small), decay_large=decay,
                  result_large=np.asarray(diag.result_large), result_small=np.asarray(diag.result_small),
+                 offset_large=np.asarray(diag.offset_large), offset_small=np.asarray(diag.offset_small),
                  critical_speed=vnl, resolution=res, threshold=float(diag.threshold), y0_large=float(diag.y0_large),
                  y0_small=float(diag.y0_small), linear_critical_speed_model=vc_model,
                  linear_critical_speed_core=vc_core)
@@ -327,8 +332,12 @@ def cmd_bifurcation(args, veh, title) -> int:
     print("  amplitude: half peak-to-peak of wheelset 1 over the last quarter of a run; decay: its ratio to the "
           "quarter before")
     print(f"  {'V [m/s]':>9s}  {'large [mm]':>10s}  {'decay':>5s}  {'small [mm]':>10s}  result (large / small)")
+    rest_l, rest_s = diag.at_rest_off_centre(True), diag.at_rest_off_centre(False)
     for i, v in enumerate(V):
         mark = "   <- V_nl" if i == k else ""
+        if rest_l[i] or rest_s[i]:
+            side = " / ".join(name for name, r in (("large", rest_l[i]), ("small", rest_s[i])) if r)
+            mark += f"   at rest off-centre, no cycle ({side})"
         print(f"  {v:9.2f}  {f(al[i], 10, 4)}  {f(decay[i], 5, 2)}  {f(asm[i], 10, 4)}  {rl[i]} / {rs[i]}{mark}")
     head = f"{vnl:.4g} m/s, " if math.isfinite(vnl) else ""
     print(f"  nonlinear critical speed V_nl (lowest speed with a sustained cycle): {head}{fold}; resolution "

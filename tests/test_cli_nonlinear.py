@@ -67,6 +67,9 @@ def test_bifurcation_json_plot_and_arrays(tmp_path, capsys):
     assert "simulating 6 runs" in captured.err and "done in" in captured.err
     assert rep["speeds_m_per_s"] == [70.0, 85.0, 100.0] and rep["runs"] == 6
     assert len(rep["amplitude_large_mm"]) == len(rep["result_small"]) == 3
+    # circular profiles, symmetric: every run ends centred (mean shift well inside the 0.5 mm threshold)
+    assert len(rep["offset_large_mm"]) == 3 and all(abs(o) < 0.5 for o in rep["offset_large_mm"])
+    assert rep["at_rest_off_centre_large"] == rep["at_rest_off_centre_small"] == [False] * 3
     assert rep["resolution_m_per_s"] == 15.0
     model = jr.FirstOrderModel(jr.examples.two_axle())
     assert rep["linear_critical_speed_model_m_per_s"] == pytest.approx(float(jr.linear_critical_speed(model, 35.0,
@@ -76,7 +79,7 @@ def test_bifurcation_json_plot_and_arrays(tmp_path, capsys):
     assert png.stat().st_size > 10_000
     with np.load(npz) as out:
         np.testing.assert_array_equal(out["speeds"], [70.0, 85.0, 100.0])
-        assert out["amplitude_large"].shape == out["result_small"].shape == (3,)
+        assert out["amplitude_large"].shape == out["result_small"].shape == out["offset_small"].shape == (3,)
         vnl = rep["nonlinear_critical_speed_m_per_s"]
         assert (np.isnan(out["critical_speed"]) if vnl is None else float(out["critical_speed"]) == vnl)
 
