@@ -52,12 +52,9 @@ def _suspended_vehicle(args, cmd):
             raise SystemExit(f"jaxrail {cmd}: unknown example {args.example!r}; suspended vehicles: "
                              f"{', '.join(SUSPENDED_EXAMPLES)} (a rigidly guided vehicle goes to jaxrail sweep).")
         return getattr(examples, name)(), f"example {name}"
-    from .profiles.vehicle_files import load_vehicle
+    from .cli import _load_vehicle
 
-    try:
-        veh = load_vehicle(args.vehicle)
-    except ValueError as err:
-        raise SystemExit(f"jaxrail: {err}")
+    veh = _load_vehicle(args.vehicle)
     if not isinstance(veh, (BogieVehicle, SuspendedVehicle)):
         raise SystemExit(f"jaxrail {cmd}: {args.vehicle} describes a rigidly guided Vehicle; give a file with a "
                          "[bogie_vehicle] section (or use jaxrail sweep / jaxrail design).")
