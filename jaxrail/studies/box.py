@@ -63,8 +63,9 @@ _JITTED = weakref.WeakKeyDictionary()
 def _jitted(fn):
     """``fn`` as one jitted function, the same object for the same ``fn`` (so a later call reuses the programs).
 
-    A design traces its speed function in several programs (the value, its gradient, the projection, the start
-    values); jitted, the function is traced once per process and each program reuses its trace. For a model's
+    A design traces its speed function in several programs (tune's value and gradient batches, solve_parameter's
+    end-point values and bisection, maximize_critical_speed's steps); jitted, the function is traced once per
+    process and each program reuses its trace. For a model's
     linear critical speed, whose trace costs seconds, that is most of a design's set-up time.
     """
     if fn is critical_speed or fn is critical_speed_physical:  # the defaults: kept as they are
