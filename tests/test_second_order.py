@@ -145,29 +145,62 @@ def test_small_amplitude_trajectory_matches_first_order(dissipative_short, start
     assert np.max(np.abs(v2 - v1)) < 0.01 * np.max(np.abs(v1)), np.max(np.abs(v2 - v1))
 
 
-def test_linearization_reduces_to_first_order():
-    # lateral state matrices at 30 m/s, gyroscopic terms off in both. The force rows agree to round-off once the
-    # wheelset roll inertia, which the first-order model drops, is added to its mass matrix:
-    # dM = sum_i I_i phi_i'(0)^2 [1, 0, a_i]^T [1, 0, a_i] on (v, phi, psi)
-    veh = jr.examples.two_axle()
+@pytest.mark.parametrize("track_stiffness", [np.inf, 2.0e7])
+def test_linearization_reduces_to_first_order(track_stiffness):
+    # lateral state matrices at 30 m/s, gyroscopic terms off in both, on a rigid and on a flexible track (the
+    # state then ends with the track deflections d_i). The force rows agree to round-off once the wheelset roll
+    # inertia, which the first-order model drops, is added to its mass matrix:
+    # dM = sum_i I_i phi_i'(0)^2 [1, 0, a_i]^T [1, 0, a_i] on (v, phi, psi); the massless track's rows d_i' (the
+    # equation c_r d_i = H_i of both models) agree without correction
+    veh = jr.examples.two_axle(track_lateral_stiffness=track_stiffness)
     so = jr.SecondOrderModel(veh, gyroscopic=False)
     fo = jr.FirstOrderModel(veh)
+    n = so.n_track
+    assert n == (0 if np.isinf(track_stiffness) else 2) and so.n_state == 16 + n
     J2 = np.asarray(jr.linearize(so, V, lateral=False))  # also the spin, pitch and forward rows: finite
     assert np.all(np.isfinite(J2))
     idx = np.asarray(so.lateral_indices)
     A2, A1 = J2[np.ix_(idx, idx)], np.asarray(jr.linearize(fo, V))
+    assert A2.shape == A1.shape == (6 + n, 6 + n)
     geo = fo.contact_geometry
     roll_slope = float(jax.jvp(geo, (jnp.zeros(()),), (jnp.ones(()),))[1][1])
     M1 = np.asarray(fo.mass_matrix())[:3, :3]
     a = np.asarray(veh.axle_positions)
     J = np.stack([np.ones_like(a), np.zeros_like(a), a], axis=-1)
     dM = np.einsum("i,ij,ik->jk", np.asarray(veh.wheelset_roll_inertia) * roll_slope**2, J, J)
-    A1c = np.linalg.solve(M1 + dM, M1 @ A1[3:])
+    A1c = np.linalg.solve(M1 + dM, M1 @ A1[3:6])
     scale = np.abs(A1[3:]).max(axis=1, keepdims=True)
     assert np.allclose(A2[:3], A1[:3])
-    assert np.max(np.abs(A2[3:] - A1c) / scale) < 1e-10
+    assert np.max(np.abs(A2[3:6] - A1c) / scale[:3]) < 1e-10
+    assert np.max(np.abs(A2[6:] - A1[6:]) / scale[3:], initial=0.0) < 1e-10
     # uncorrected, the difference is the roll inertia's share, 3e-4 relative
-    assert 1e-5 < np.max(np.abs(A2[3:] - A1[3:]) / scale) < 1e-3
+    assert 1e-5 < np.max(np.abs(A2[3:6] - A1[3:6]) / scale[:3]) < 1e-3
+
+
+def _flexible():
+    return jr.SecondOrderModel(jr.examples.two_axle(track_lateral_stiffness=2.0e7), traction=0.0)
+
+
+@pytest.fixture(scope="module")
+def flexible(start):
+    # the track deflected against the wheelsets' offset, so that d and d' move from the start
+    y0 = jnp.concatenate([start, jnp.array([4.0e-4, -2.0e-4])])
+    return _energy_run(_flexible(), y0, 10.0)
+
+
+def test_energy_balance_on_a_flexible_track(flexible):
+    # the massless track (45,1d): d' from its equation inside the vector field; the balance holds as on the rigid
+    # track (measured: pointwise 5e-12 relative, Newton's residual on d'; along the run 0.001 rtol of the work)
+    ys, E, W, dE, terms, E_c, ok = flexible
+    assert bool(ok) and np.all(np.isfinite(ys))
+    P = sum(terms.values())
+    assert float(terms["creep"]) < 0 and float(terms["dampers"]) < 0
+    assert abs(float(dE - P)) < 1e-9 * abs(float(P)), (dE, P)
+    res = float(jnp.max(jnp.abs(E - E[0] - W))) / float(jnp.max(jnp.abs(W)))
+    assert float(W[-1]) < 0 and res < 10 * RTOL, (W[-1], res)
+    # the deflections decay with the motion (stable at 30 m/s) and stay well below the wheelset's offset
+    d = np.asarray(ys[:, -2:])
+    assert np.max(np.abs(d)) < 1e-3 and np.max(np.abs(d[-1])) < 0.1 * np.max(np.abs(d[0]))
 
 
 def test_gradient_matches_finite_differences(start):
@@ -194,6 +227,13 @@ def test_bad_input():
         jr.SecondOrderModel(veh, traction=[1.0, 2.0])
     with pytest.raises(ValueError, match="impossible"):
         jr.SecondOrderModel(veh).initial_state(0.05)
+    # a finite track stiffness with the rigid-track option, and a traced vehicle without the option
+    soft = jr.examples.two_axle(track_lateral_stiffness=2.0e7)
+    with pytest.raises(ValueError, match="flexible_track"):
+        jr.SecondOrderModel(soft, flexible_track=False)
+    with pytest.raises(ValueError, match="flexible_track"):
+        eqx.filter_jit(lambda v: jr.SecondOrderModel(v).centred_state())(soft)
+    assert jr.SecondOrderModel(soft).initial_state(0.003).shape == (18,)
 
 
 def test_circular_constraint_jet_matches_nested_derivatives():

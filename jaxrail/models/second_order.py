@@ -16,14 +16,29 @@ Coordinates (report frame, docs/theory.md §0; Table I)::
 
     q = (s, v, phi, psi, w, chi, chi_1..chi_n)   forward motion, frame lateral, roll, yaw, vertical, pitch [m, rad],
                                                  wheelset spin perturbations chi_i [rad] (rolling angle s/r - chi_i)
-    y = (q - s_ref e_s, q' - V e_s)              state: ``s`` and ``s'`` as deviations from the reference motion
-                                                 s_ref(T) = V0 T + a T^2/2, V(T) = V0 + a T of ``solver_args(V0, a)``
+    y = (q - s_ref e_s, q' - V e_s [, d])        state: ``s`` and ``s'`` as deviations from the reference motion
+                                                 s_ref(T) = V0 T + a T^2/2, V(T) = V0 + a T of ``solver_args(V0, a)``;
+                                                 with a flexible track the lateral track deflections d_i [m]
 
 so that the centred state (zeros) is an equilibrium at every speed and :func:`jaxrail.linearize` and
 :func:`jaxrail.linear_critical_speed` work unchanged. Wheelset ``i`` follows the frame laterally and in yaw,
 ``v_i = v + a_i psi`` (32,7b); its heave ``w_i`` and roll ``phi_i`` follow the contact geometry of the shift
-``y_i = -v_i - alignment(s + a_i)`` (331; the constraint is solved inside the geometry, and its derivatives are
-taken through it), exactly as in :class:`FirstOrderModel`.
+``y_i = -v_i + d_i - alignment(s + a_i)`` (331; the constraint is solved inside the geometry, and its derivatives
+are taken through it), exactly as in :class:`FirstOrderModel`.
+
+Track and wheel deformations (331,15), (43,14d), (45,1d): the lateral rail and tyre deviations enter the contact
+only through their sums ``e_ij + e*_ij = e_i +- d_i``. The lateral track shift ``d_i`` is modelled (option
+``flexible_track``, on when the vehicle's ``track_lateral_stiffness`` ``c_r`` is finite): a massless spring
+``c_r d_i^2 / 2`` in ``U``, and the equation ``dT/dd_i - dU/dd_i + Q_di = 0`` of a coordinate without inertia,
+solved inside the vector field for the rate ``d_i'`` (four Newton steps; ``Q_di`` holds the creep and damper forces,
+which depend on ``d_i'`` through the slip of the rail under the wheel). ``d_i`` moves the wheelset's constrained
+heave and roll, but ``d_i'`` does not enter ``T``: the wheelset's roll inertia seen through the rail's motion
+(2.1 kg per wheelset on the example against a creep damping ``2 f22 / V`` of 7e5 N s/m at 30 m/s: a mode of
+3.5e5 1/s at 30 m/s, 1e5 1/s at 100 m/s) is the fast mode that the massless
+deformation of (45,1d) leaves out. The energy balance stays exact (``d_i'`` times its equation is zero). The gauge
+spreading ``e_i`` is not modelled (rigid gauge): it needs contact geometry as a function of the gauge as well as of
+the shift. A massless track needs creep (the creep damping sets ``d_i'``): with ``creep_scale = 0`` use a rigid
+track.
 
 Terms (equation numbers of the report)
 --------------------------------------
@@ -112,7 +127,7 @@ class SecondOrderModel(AbstractVehicleModel):
     """The second-order model (45,1) as a diffrax vector field (see the module docstring).
 
     Args:
-        vehicle: the :class:`jaxrail.Vehicle` (SI), rigid track (``track_lateral_stiffness = inf``).
+        vehicle: the :class:`jaxrail.Vehicle` (SI); a finite ``track_lateral_stiffness`` gives a flexible track.
         creep, geometry, track, flange_stiffness, flange_clearance, creep_scale, spin_creep, patch: as
             :class:`FirstOrderModel` (``creep_scale=0`` removes creep).
         traction: ``"hold"`` (default): the speed is held at ``V(T)`` of ``solver_args`` by the traction (52,10);
@@ -121,6 +136,9 @@ class SecondOrderModel(AbstractVehicleModel):
         torque: drive (positive) or brake (negative) torques ``M_i`` [N m] on the wheelsets, reacting on the body:
             a number, an ``(n,)`` array or a function ``t -> (n,)``. Default 0 (free rolling).
         gyroscopic: keep the wheelset gyroscopic couplings (default ``True``, the second-order theory).
+        flexible_track: whether the state carries the track's lateral deflections ``d_i`` (static), as
+            :class:`FirstOrderModel`: default ``True`` when the vehicle's ``track_lateral_stiffness`` is finite; pass
+            it when the vehicle is traced.
 
     Example (braking at 2 kN m per axle with a free speed, the brake's power in ``power_terms``)::
 
@@ -142,22 +160,25 @@ class SecondOrderModel(AbstractVehicleModel):
     gyroscopic: bool = eqx.field(static=True)
     spin_creep: bool = eqx.field(static=True)
     patch: str = eqx.field(static=True)
+    flexible_track: bool = eqx.field(static=True)
 
     def __init__(self, vehicle: Vehicle, creep: AbstractCreepLaw | None = None, *,
                  geometry: AbstractWheelsetGeometry | None = None, track=None, traction="hold", torque=0.0,
                  flange_stiffness: ArrayLike = 2.0e7, flange_clearance: ArrayLike | None = None,
                  creep_scale: ArrayLike = 1.0, gyroscopic: bool = True, spin_creep: bool = False,
-                 patch: Literal["circular", "hertz"] = "circular"):
+                 patch: Literal["circular", "hertz"] = "circular", flexible_track: bool | None = None):
         if not isinstance(vehicle, Vehicle):
             raise ValueError(f"SecondOrderModel: vehicle must be a jaxrail.Vehicle, got {type(vehicle).__name__}.")
         if track is None:
             from ..track import PerfectTrack
 
             track = PerfectTrack()
-        # the shared options are validated by the first-order model that carries the contact formulas
-        FirstOrderModel(vehicle, creep, geometry=geometry, track=track, flange_stiffness=flange_stiffness,
-                        flange_clearance=flange_clearance, creep_scale=creep_scale, spin_creep=spin_creep,
-                        patch=patch, flexible_track=False)
+        # the shared options (flexible_track included) are validated by the first-order model that carries the
+        # contact formulas
+        flexible_track = FirstOrderModel(vehicle, creep, geometry=geometry, track=track,
+                                         flange_stiffness=flange_stiffness, flange_clearance=flange_clearance,
+                                         creep_scale=creep_scale, spin_creep=spin_creep, patch=patch,
+                                         flexible_track=flexible_track).flexible_track
         if isinstance(traction, str):
             if traction != "hold":
                 raise ValueError(f"SecondOrderModel: traction must be 'hold' or a buffer force [N] (a number or "
@@ -188,15 +209,17 @@ class SecondOrderModel(AbstractVehicleModel):
         self.gyroscopic = bool(gyroscopic)
         self.spin_creep = bool(spin_creep)
         self.patch = patch
+        self.flexible_track = bool(flexible_track)
 
     # -- derived from the vehicle at evaluation -----------------------------------------------------------------
     @property
     def rigid_model(self) -> FirstOrderModel:
-        """The :class:`FirstOrderModel` with the same options: its potential energy, contact and creep formulas."""
+        """The :class:`FirstOrderModel` with the same options (track flexibility included): its potential energy,
+        contact and creep formulas."""
         return FirstOrderModel(self.vehicle, self.creep, geometry=self.geometry, track=self.track,
                                flange_stiffness=self.flange_stiffness, flange_clearance=self.clearance,
                                creep_scale=self.creep_scale, spin_creep=self.spin_creep, patch=self.patch,
-                               flexible_track=False)
+                               flexible_track=self.flexible_track)
 
     @property
     def flange_clearance(self) -> Array:
@@ -208,17 +231,24 @@ class SecondOrderModel(AbstractVehicleModel):
 
     @property
     def n_coordinates(self) -> int:
+        """Number of Lagrangian coordinates with inertia, ``6 + n`` (the track deflections are massless)."""
         return 6 + self.n_wheelsets
+
+    @property
+    def n_track(self) -> int:
+        """Number of track deflections ``d_i`` in the state: ``n`` with a flexible track, else 0."""
+        return self.n_wheelsets if self.flexible_track else 0
 
     @property
     def state_names(self) -> tuple[str, ...]:
         q = _BODY + tuple(f"chi_{i + 1}" for i in range(self.n_wheelsets))
-        return q + tuple(f"{x}_dot" for x in q)
+        d = tuple(f"d_{i + 1}" for i in range(self.n_track))
+        return q + tuple(f"{x}_dot" for x in q) + d
 
     @property
     def lateral_indices(self) -> tuple[int, ...]:
         nq = self.n_coordinates
-        return (1, 2, 3, nq + 1, nq + 2, nq + 3)
+        return (1, 2, 3, nq + 1, nq + 2, nq + 3) + tuple(range(2 * nq, 2 * nq + self.n_track))
 
     @property
     def max_step(self) -> float:
@@ -230,17 +260,30 @@ class SecondOrderModel(AbstractVehicleModel):
         V0, acc = args[0], args[1]
         nq = self.n_coordinates
         q = y[:nq].at[0].add(V0 * t + 0.5 * acc * t**2)
-        qd = y[nq:].at[0].add(V0 + acc * t)
+        qd = y[nq:2 * nq].at[0].add(V0 + acc * t)
         return q, qd
 
-    def shifts(self, q) -> Array:
-        """Wheelset shifts ``y_i = -(v + a_i psi) - alignment(s + a_i)`` [m] (geometry sign, positive left)."""
-        a = self.vehicle.axle_positions
-        return -(q[1] + a * q[3]) - self.track(q[0] + a)[0]
+    def track_deflections(self, y) -> Array:
+        """The track's lateral deflections ``d_i`` [m] (331,15) of a state: its last ``n`` entries with a flexible
+        track, zeros on a rigid one."""
+        nq = self.n_coordinates
+        return y[2 * nq:] if self.flexible_track else jnp.zeros(self.n_wheelsets, dtype=y.dtype)
 
-    def contact_jet(self, q):
-        """The contact geometry at the wheelset shifts of ``q``, with the first two ``y``-derivatives of its constraint
-        entries, the axle rise and roll (331).
+    def _split(self, x):
+        """``(q, d)`` of the extended coordinates ``x = (q, d)`` (``x = q`` on a rigid track)."""
+        nq = self.n_coordinates
+        return x[:nq], (x[nq:] if self.flexible_track else jnp.zeros(self.n_wheelsets, dtype=x.dtype))
+
+    def shifts(self, q, d=None) -> Array:
+        """Wheelset shifts ``y_i = -(v + a_i psi - d_i) - alignment(s + a_i)`` [m] (geometry sign, positive left),
+        with the track deflections ``d`` (default none)."""
+        a = self.vehicle.axle_positions
+        d = jnp.zeros_like(a) if d is None else d
+        return -(q[1] + a * q[3] - d) - self.track(q[0] + a)[0]
+
+    def contact_jet(self, q, d=None):
+        """The contact geometry at the wheelset shifts of ``q`` (and track deflections ``d``), with the first two
+        ``y``-derivatives of its constraint entries, the axle rise and roll (331).
 
         Returns ``(y, g, g', g'')``: ``(n,)``, ``(n, 8)``, ``(n, 2)``, ``(n, 2)``
         (:meth:`jaxrail.geometry.AbstractWheelsetGeometry.constraint_jet`; implicit derivatives of the circular
@@ -250,18 +293,18 @@ class SecondOrderModel(AbstractVehicleModel):
         Jacobians, :func:`jaxrail.linearize`, gradients) flow through this function's dependence on ``q``, so they
         are exact too; the geometry is evaluated once per evaluation, not once per derivative.
         """
-        y = self.shifts(q)
+        y = self.shifts(q, d)
         return (y,) + jax.vmap(self.rigid_model.contact_geometry.constraint_jet)(y)
 
-    def constraint(self, q, jet):
-        """Contact constraint (331): ``(w_i, phi_i, y_i, geometry (n, 8))`` of ``q``, with the axle rise and roll as
-        the Taylor polynomials of ``jet`` (:meth:`contact_jet`) about its shifts; ``w_i = -height + level``,
-        ``phi_i = roll + cross_level`` as in :class:`FirstOrderModel`. The geometry array is that at the jet's
-        shifts (the contact angles, radii and arms enter the forces, not the energies)."""
+    def constraint(self, q, jet, d=None):
+        """Contact constraint (331): ``(w_i, phi_i, y_i, geometry (n, 8))`` of ``q`` (and ``d``), with the axle rise
+        and roll as the Taylor polynomials of ``jet`` (:meth:`contact_jet`) about its shifts; ``w_i = -height +
+        level``, ``phi_i = roll + cross_level`` as in :class:`FirstOrderModel`. The geometry array is that at the
+        jet's shifts (the contact angles, radii and arms enter the forces, not the energies)."""
         y0, g0, g1, g2 = jet
         a = self.vehicle.axle_positions
         _, lev, cl = self.track(q[0] + a)
-        y = self.shifts(q)
+        y = self.shifts(q, d)
         dy = (y - y0)[:, None]
         hr = g0[:, :2] + g1 * dy + 0.5 * g2 * dy**2
         return -hr[:, 0] + lev, hr[:, 1] + cl, y, g0
@@ -272,144 +315,218 @@ class SecondOrderModel(AbstractVehicleModel):
         return q[1:6]
 
     # -- energies ---------------------------------------------------------------------------------------------
-    def _positions(self, q, jet):
-        """:func:`positions` at ``q`` (the constrained wheelset heave and roll), with ``(w_i, phi_i, y_i)``."""
-        w_i, phi_i, y, _ = self.constraint(q, jet)
+    def _positions(self, x, jet):
+        """:func:`positions` at ``x = (q, d)`` (the constrained wheelset heave and roll), with
+        ``(w_i, phi_i, y_i)``."""
+        q, d = self._split(x)
+        w_i, phi_i, y, _ = self.constraint(q, jet, d)
         return positions(self.vehicle, q, w_i, phi_i), (w_i, phi_i, y)
 
-    def _rates(self, q, qd, jet):
-        """The velocity components ``u`` of ``T`` (:func:`velocities`) at ``(q, q')`` and the constrained rates
-        ``(w_i', phi_i', y_i')``; all linear in ``q'``."""
-        (p_d, (wd_i, phid_i, yd)) = jax.jvp(lambda qq: self._positions(qq, jet), (q,), (qd,))[1]
-        phi_i = self.constraint(q, jet)[1]
-        return jnp.concatenate([p_d, rotation_rates(self.vehicle, q, qd, phi_i, self.gyroscopic)]), (wd_i, phid_i, yd)
+    def _omega(self, x, rate, jet):
+        """The rotation rates of ``T`` at ``x = (q, d)`` for the coordinate rates ``rate`` (linear in ``rate``)."""
+        q, d = self._split(x)
+        return rotation_rates(self.vehicle, q, rate, self.constraint(q, jet, d)[1], self.gyroscopic)
 
-    def kinetic_energy(self, q, qd, jet=None) -> Array:
-        """``T(q, q')`` [J] (44,6): body and wheelsets, with the forward motion and the spins."""
-        jet = self.contact_jet(q) if jet is None else jet
-        u = self._rates(q, qd, jet)[0]
+    def _x(self, q, d):
+        return jnp.concatenate([q, d]) if self.flexible_track else q
+
+    def _xq(self, qd):
+        """A coordinate rate ``q'`` as a rate of ``x = (q, d)`` with ``d' = 0``: the rates that enter ``T``."""
+        return jnp.concatenate([qd, jnp.zeros(self.n_track, dtype=qd.dtype)]) if self.flexible_track else qd
+
+    def _T(self, x, qd, jet):
+        u = jnp.concatenate([jax.jvp(lambda xx: self._positions(xx, jet)[0], (x,), (self._xq(qd),))[1],
+                             self._omega(x, qd, jet)])
         return 0.5 * jnp.dot(u, weighted(self.vehicle, u))
 
-    def potential_energy(self, q, jet=None) -> Array:
-        """``U(q)`` [J]: (42,5) gravity, springs with preload, flange spring (the first-order model's ``U``)."""
-        jet = self.contact_jet(q) if jet is None else jet
-        w_i, phi_i, y, _ = self.constraint(q, jet)
-        return self.rigid_model._U(self._q5(q), w_i, phi_i, y, jnp.zeros(self.n_wheelsets))
+    def kinetic_energy(self, q, qd, jet=None, d=None) -> Array:
+        """``T(q, q')`` [J] (44,6): body and wheelsets, with the forward motion and the spins. With a flexible track,
+        ``d`` the track deflections: they move the constrained wheelset heave and roll, but the deflection rates do
+        not enter ``T`` (the massless deformation of (45,1d); see the module docstring)."""
+        d = jnp.zeros(self.n_wheelsets) if d is None else d
+        jet = self.contact_jet(q, d) if jet is None else jet
+        return self._T(self._x(q, d), qd, jet)
+
+    def potential_energy(self, q, jet=None, d=None) -> Array:
+        """``U(q)`` [J]: (42,5) gravity, springs with preload, flange spring (the first-order model's ``U``), and
+        the track springs ``c_r d_i^2 / 2`` with a flexible track."""
+        d = jnp.zeros(self.n_wheelsets) if d is None else d
+        jet = self.contact_jet(q, d) if jet is None else jet
+        w_i, phi_i, y, _ = self.constraint(q, jet, d)
+        return self.rigid_model._U(self._q5(q), w_i, phi_i, y, d)
 
     def energy(self, t, y, args) -> Array:
         """Mechanical energy ``T + U`` [J] (absolute: it includes the forward kinetic energy)."""
         q, qd = self.coordinates(t, y, args)
-        jet = self.contact_jet(q)
-        return self.kinetic_energy(q, qd, jet) + self.potential_energy(q, jet)
+        d = self.track_deflections(y)
+        jet = self.contact_jet(q, d)
+        return self.kinetic_energy(q, qd, jet, d) + self.potential_energy(q, jet, d)
 
     # -- non-conservative forces --------------------------------------------------------------------------------
-    def _slip(self, q, qd, wd_i, phid_i, geo):
+    def _slip(self, q, rate, wd_i, phid_i, geo):
         """Slip velocities ``(u_x, u_y)`` (n, 2) [m/s] of the wheels' contact points over the rails (35), (46,13),
-        linear in ``(q', w_i', phi_i')``: the creepages are ``u / s'``."""
+        linear in the rates ``(q', d', w_i', phi_i')``: the creepages are ``u / s'``."""
         veh = self.vehicle
-        a, r0, n = veh.axle_positions, veh.rolling_radius, self.n_wheelsets
+        a, r0, n, nq = veh.axle_positions, veh.rolling_radius, self.n_wheelsets, self.n_coordinates
         gam, rad, arm = _wheels(geo)
+        qd, dd = self._split(rate)
         sd, psid = qd[0], qd[3]
-        # (46,13) at unit speed with the yaw term s' psi: the slip velocity itself
-        _, u_y = wr.creepages(qd[1] + a * psid, jnp.full(n, psid), jnp.full(n, sd * q[3]), jnp.zeros(n), rad, arm,
-                              gam, phid_i, wd_i, veh.contact_half_distance, r0, jnp.ones(()))
-        u_x = sd * (1.0 - rad / r0) - wr.SIGN * arm * psid + rad * qd[6:6 + n, None]
+        # (46,13) at unit speed with the yaw term s' psi: the slip velocity itself; d' moves the rail under the wheel
+        _, u_y = wr.creepages(qd[1] + a * psid, jnp.full(n, psid), jnp.full(n, sd * q[3]), dd, rad, arm, gam,
+                              phid_i, wd_i, veh.contact_half_distance, r0, jnp.ones(()))
+        u_x = sd * (1.0 - rad / r0) - wr.SIGN * arm * psid + rad * qd[6:nq, None]
         return u_x, u_y
 
-    def _rate_maps(self, q, qd, jet):
-        """Everything linear in the rates, at the rate vectors ``e_k`` (rows ``k < nq``: the ``q'``-Jacobians) and
-        ``q'`` (row ``nq``: the values), in one vmapped pass: the position rates ``dp/dT`` (:func:`positions`), the
-        constrained rates ``(w_i', phi_i', y_i')``, the spring deflection rates and the slip velocities."""
+    def _rate_maps(self, x, jet):
+        """Everything linear in the rates of ``x = (q, d)``, at the unit rate vectors ``e_k`` (the Jacobians, one row
+        per entry of ``x``), in one vmapped pass: the position rates ``dp/dT`` (:func:`positions`), the constrained
+        rates ``(w_i', phi_i', y_i')``, the spring deflection rates and the slip velocities. A value at the rates
+        ``x'`` is ``x' @ map``."""
         rigid, geo = self.rigid_model, jet[1]
+        q, _ = self._split(x)
 
         def at(rate):
-            p_d, (wd_i, phid_i, yd) = jax.jvp(lambda qq: self._positions(qq, jet), (q,), (rate,))[1]
+            p_d, (wd_i, phid_i, yd) = jax.jvp(lambda xx: self._positions(xx, jet), (x,), (rate,))[1]
             ed = rigid._deflections_from(self._q5(rate), wd_i, phid_i)  # linear: the deflection rates
             return p_d, wd_i, phid_i, yd, ed, self._slip(q, rate, wd_i, phid_i, geo)
 
-        return jax.vmap(at)(jnp.concatenate([jnp.eye(self.n_coordinates), qd[None]]))
+        return jax.vmap(at)(jnp.eye(x.shape[0], dtype=x.dtype))
 
-    def _inertia_terms(self, q, qd, jet, P_d):
+    def _inertia_terms(self, x, xd, jet, A_p):
         """``M`` and the velocity terms ``h`` of ``d/dT dT/dq' - dT/dq = M q'' + h`` (Kane's form, see
-        :mod:`jaxrail.models.second_order_kinematics`); ``P_d`` the position rates of :meth:`_rate_maps`."""
-        veh, nq = self.vehicle, self.n_coordinates
-        pos = lambda qq: self._positions(qq, jet)[0]  # noqa: E731
-        acc_p = jax.jvp(lambda qq: jax.jvp(pos, (qq,), (qd,))[1], (q,), (qd,))[1]  # A_p' q'
-        A_p, u_p = P_d[:nq], P_d[nq]
+        :mod:`jaxrail.models.second_order_kinematics`) at ``x = (q, d)`` moving at ``x' = (q', d')``; ``A_p`` the
+        ``q``-rows of the position rates of :meth:`_rate_maps`.
 
-        def omega(qq, rate):
-            return rotation_rates(veh, qq, rate, self.constraint(qq, jet)[1], self.gyroscopic)
+        ``T`` depends on ``d`` but not on ``d'``: the time derivative of ``dT/dq'`` takes the ``d'`` terms, and the
+        position part gains ``(d2 p/dq_k dd . d')^T K u_p``, which the symmetry of second derivatives cancels on a
+        rigid track."""
+        veh, nq, nx = self.vehicle, self.n_coordinates, x.shape[0]
+        qd = xd[:nq]
+        pos = lambda xx: self._positions(xx, jet)[0]  # noqa: E731
+        xq = self._xq(qd)
+        acc_p = jax.jvp(lambda xx: jax.jvp(pos, (xx,), (xq,))[1], (x,), (xd,))[1]  # d/dT (A_p) q'
+        A_p = A_p[:nq]
+        u_p = qd @ A_p
 
-        eye, qds = jnp.eye(nq), jnp.broadcast_to(qd, (nq, nq))
-        O, dO = jax.vmap(lambda a, b: jax.jvp(lambda qq: omega(qq, a), (q,), (b,)))(
-            jnp.concatenate([eye, qds]), jnp.concatenate([qds, eye]))
-        A_w, A_w_dot, D_w, u_w = O[:nq], dO[:nq], dO[nq:], O[nq]  # u_w = omega(q, q'), D_w[k] = d omega/dq_k
-        KA = jax.vmap(lambda x: weighted(veh, x))(jnp.concatenate([A_p, A_w], axis=1))
-        Ku = weighted(veh, jnp.concatenate([u_p, u_w]))
+        def omega(xx, rate):
+            return self._omega(xx, rate, jet)
+
+        eye_q, eye_x = jnp.eye(nq, dtype=x.dtype), jnp.eye(nx, dtype=x.dtype)
+        O, dO = jax.vmap(lambda a, b: jax.jvp(lambda xx: omega(xx, a), (x,), (b,)))(
+            jnp.concatenate([eye_q, jnp.broadcast_to(qd, (nq, nq))]),
+            jnp.concatenate([jnp.broadcast_to(xd, (nq, nx)), eye_x[:nq]]))
+        A_w, A_w_dot, D_w, u_w = O[:nq], dO[:nq], dO[nq:], O[nq]  # u_w = omega(x, q'), D_w[k] = d omega/dq_k
         A = jnp.concatenate([A_p, A_w], axis=1)
-        Ku_w = Ku[A_p.shape[1]:]
+        KA = jax.vmap(lambda r: weighted(veh, r))(A)
+        Ku = weighted(veh, jnp.concatenate([u_p, u_w]))
+        Ku_p, Ku_w = Ku[:A_p.shape[1]], Ku[A_p.shape[1]:]
         M = A @ KA.T
         h = KA @ jnp.concatenate([acc_p, qd @ A_w_dot]) + A_w_dot @ Ku_w - D_w @ Ku_w
+        if self.flexible_track:
+            xdd = jnp.concatenate([jnp.zeros(nq, dtype=x.dtype), xd[nq:]])
+            extra = jax.vmap(lambda e: jax.jvp(lambda xx: jax.jvp(pos, (xx,), (e,))[1], (x,), (xdd,))[1])(eye_x[:nq])
+            h = h + extra @ Ku_p
         return M, h
 
     # -- equations of motion ------------------------------------------------------------------------------------
-    def accelerations(self, t, q, qd, acceleration=0.0, coefficients=None):
-        """``(q'', L, powers, wheel)`` from Lagrange's equations (45,1) at absolute ``(q, q')``.
+    def accelerations(self, t, q, qd, acceleration=0.0, coefficients=None, d=None):
+        """``(q'', L, powers, wheel, d')`` from Lagrange's equations (45,1) at absolute ``(q, q')`` and the track
+        deflections ``d`` (flexible track; default none).
 
         ``L`` [N] is the traction on ``s`` (solved so that ``s'' = acceleration`` with ``traction="hold"``, else the
         buffer force); ``powers`` the non-conservative powers [W] (dampers, creep, drive, traction);
-        ``coefficients`` Kalker's coefficients of the creep patch (3,) when precomputed (:meth:`solver_args`).
+        ``coefficients`` Kalker's coefficients of the creep patch (3,) when precomputed (:meth:`solver_args`);
+        ``d'`` the track deflection rates (zeros on a rigid track).
 
         Kane's form of ``d/dT dT/dq' - dT/dq`` for ``T = u . K u / 2``, ``u = A(q) q'``
         (:mod:`jaxrail.models.second_order_kinematics`): ``M = A^T K A`` from one vmapped ``jax.jvp`` of the
         positions, the velocity terms from one second-order ``jax.jvp`` of the positions along ``q'`` and a vmapped
         ``jax.jvp`` of the rotation rates (the same equations as ``jax.jacfwd``/``jax.grad`` of ``T``, without
         differentiating ``T`` twice). ``dU/dq`` is chained through the constraint's ``q``-Jacobian; the
-        non-conservative forces enter through their power, ``Q = dP/dq'``.
+        non-conservative forces enter through their power, ``Q = dP/dq'``. With a flexible track, the massless
+        deflections obey ``dT/dd - dU/dd + Q_d = 0`` ((45,1d) with ``e_ij + e*_ij = +- d_i``), an equation for
+        ``d'`` (in ``Q_d``, through the creep and damper forces) solved by Newton's method before ``q''``.
         """
         veh, g = self.vehicle, GRAVITY
         n, r0, nq = self.n_wheelsets, veh.rolling_radius, self.n_coordinates
         rigid = self.rigid_model
-        jet = self.contact_jet(q)
-        w_i, phi_i, y, geo = self.constraint(q, jet)
-        P_d, Wd, Phid, Yd, Ed, (Sx, Sy) = self._rate_maps(q, qd, jet)
-        wd_i, phid_i, ed, u_x, u_y = Wd[nq], Phid[nq], Ed[nq], Sx[nq], Sy[nq]
-        M, h = self._inertia_terms(q, qd, jet, P_d)
-        # potential energy, chained through w_i(q), phi_i(q), y_i(q)
-        Uq, Uw, Uphi, Uy = jax.grad(rigid._U, argnums=(0, 1, 2, 3))(self._q5(q), w_i, phi_i, y, jnp.zeros(n))
-        dU_dq = jnp.zeros(nq).at[1:6].set(Uq) + Wd[:nq] @ Uw + Phid[:nq] @ Uphi + Yd[:nq] @ Uy
-        # dampers: Rayleigh function R = sum (k_i/4) e_ij'^2, Q = -dR/dq'
-        fd = 0.5 * veh.damper_rate[:, None] * ed
-        Q_damp = -jnp.einsum("kij,ij->k", Ed[:nq], fd)
+        d = jnp.zeros(n, dtype=q.dtype) if d is None else d
+        x = self._x(q, d)
+        nx = x.shape[0]
+        jet = self.contact_jet(q, d)
+        w_i, phi_i, y, geo = self.constraint(q, jet, d)
+        P_d, Wd, Phid, Yd, Ed, (Sx, Sy) = self._rate_maps(x, jet)
+        # potential energy, chained through w_i(x), phi_i(x), y_i(x); the track springs directly on d
+        Uq, Uw, Uphi, Uy, Ud = jax.grad(rigid._U, argnums=(0, 1, 2, 3, 4))(self._q5(q), w_i, phi_i, y, d)
+        dU_dx = jnp.zeros(nx).at[1:6].set(Uq) + Wd @ Uw + Phid @ Uphi + Yd @ Uy
+        if self.flexible_track:
+            dU_dx = dU_dx.at[nq:].add(Ud)
         # creep forces at the creepages u/s' with the quasi-static normal forces (as the first-order model)
         gam, rad, arm = _wheels(geo)
         law, patch_at = rigid.creep_law, wr.creep_patch(veh, self.patch, coefficients)
-        nu_x, nu_y = u_x / qd[0], u_y / qd[0]
-        spin = (-wr.SIGN * jnp.sin(gam) / rad) if self.spin_creep else jnp.zeros_like(nu_y)
+        spin = (-wr.SIGN * jnp.sin(gam) / rad) if self.spin_creep else jnp.zeros_like(gam)
         e = rigid._deflections_from(self._q5(q), w_i, phi_i)
         pre = 2 * veh.wheel_loads - g * veh.wheelset_mass  # spring preload per axle [N]
-        F_spring = 0.5 * veh.spring_rate[:, None] * e + 0.5 * pre[:, None] + fd
-        load = g * veh.wheelset_mass + jnp.sum(F_spring, axis=-1)
-        Mx = veh.suspension_half_track * (F_spring[:, 0] - F_spring[:, 1])
-        if self.gyroscopic:  # the spin's roll moment on the wheelset, -I_yi (s'/r) psi' (45,1c)
-            Mx = Mx - veh.wheelset_spin_inertia * qd[0] / r0 * qd[3]
+        Mgyro = veh.wheelset_spin_inertia * qd[0] / r0 * qd[3] if self.gyroscopic else jnp.zeros(())
 
-        def creep(N):
-            tx, ty = law.forces(nu_x, nu_y, spin, patch_at(N), N)
-            return self.creep_scale * tx, self.creep_scale * ty
+        def contact(xd):
+            """Damper and creep forces at the rates ``x'``: ``(fd, Tx, Ty, N, u_x, u_y, ed)``."""
+            u_x, u_y = xd @ Sx.reshape(nx, -1), xd @ Sy.reshape(nx, -1)
+            u_x, u_y, ed = u_x.reshape(n, 2), u_y.reshape(n, 2), (xd @ Ed.reshape(nx, -1)).reshape(n, 2)
+            fd = 0.5 * veh.damper_rate[:, None] * ed  # Rayleigh function R = sum (k_i/4) e_ij'^2
+            F_spring = 0.5 * veh.spring_rate[:, None] * e + 0.5 * pre[:, None] + fd
+            load = g * veh.wheelset_mass + jnp.sum(F_spring, axis=-1)
+            # the spin's roll moment on the wheelset, -I_yi (s'/r) psi' (45,1c)
+            Mx = veh.suspension_half_track * (F_spring[:, 0] - F_spring[:, 1]) - Mgyro
+            nu_x, nu_y = u_x / qd[0], u_y / qd[0]
 
-        N0, _, _ = wr.normal_forces(load, Mx, jnp.zeros_like(nu_y), gam, rad, arm)
-        N1, _, _ = wr.normal_forces(load, Mx, creep(N0)[1], gam, rad, arm)  # second pass with the creep forces
-        Tx, Ty = creep(N1)
-        N, _, _ = wr.normal_forces(load, Mx, Ty, gam, rad, arm)
-        Q_creep = -(jnp.einsum("kij,ij->k", Sx[:nq], Tx) + jnp.einsum("kij,ij->k", Sy[:nq], Ty))
+            def creep(N):
+                tx, ty = law.forces(nu_x, nu_y, spin, patch_at(N), N)
+                return self.creep_scale * tx, self.creep_scale * ty
+
+            N0, _, _ = wr.normal_forces(load, Mx, jnp.zeros_like(nu_y), gam, rad, arm)
+            N1, _, _ = wr.normal_forces(load, Mx, creep(N0)[1], gam, rad, arm)  # second pass with the creep forces
+            Tx, Ty = creep(N1)
+            N, _, _ = wr.normal_forces(load, Mx, Ty, gam, rad, arm)
+            return fd, Tx, Ty, N, u_x, u_y, ed
+
+        def Q_of(xd, out):
+            """``Q = -dR/dx' - (du/dx')^T T`` of the dampers and creep at ``x'`` (all entries of ``x``)."""
+            fd, Tx, Ty = out[:3]
+            return -(jnp.einsum("kij,ij->k", Ed, fd) + jnp.einsum("kij,ij->k", Sx, Tx)
+                     + jnp.einsum("kij,ij->k", Sy, Ty))
+
+        if self.flexible_track:
+            # (45,1d): dT/dd - dU/dd + Q_d(d') = 0; Q_d depends on d_i' only through wheelset i (diagonal Jacobian)
+            T_d = jax.vmap(lambda ek: jax.jvp(lambda xx: self._T(xx, qd, jet), (x,), (ek,))[1])(
+                jnp.eye(nx, dtype=x.dtype)[nq:])
+            static = T_d - dU_dx[nq:]
+
+            def resid(dd):
+                xd = jnp.concatenate([qd, dd])
+                return Q_of(xd, contact(xd))[nq:] + static
+
+            def newton(_, dd):
+                r, dr = jax.jvp(resid, (dd,), (jnp.ones_like(dd),))
+                dr = jnp.where(dr < 0.0, dr, -1.0)  # creep and dampers resist d'; a finite step where they are off
+                return dd - r / dr
+
+            dd = jax.lax.fori_loop(0, 4, newton, jnp.zeros(n, dtype=q.dtype))
+            xd = jnp.concatenate([qd, dd])
+        else:
+            dd, xd = jnp.zeros(0, dtype=q.dtype), qd
+        out = contact(xd)
+        fd, Tx, Ty, N, u_x, u_y, ed = out
+        Q_nc = Q_of(xd, out)
+        M, h = self._inertia_terms(x, xd, jet, P_d)
         # drive/brake torques between wheelsets and body; buffer force on s
         Mt = _value(self.torque, t)
         L = _value(self.buffer_force, t)
         Q_drive = jnp.zeros(nq).at[0].set(jnp.sum(Mt) / r0 + L).at[5].set(jnp.sum(Mt)).at[6:].set(-Mt)
-        powers = dict(dampers=Q_damp @ qd, creep=-jnp.sum(Tx * u_x + Ty * u_y), drive=Q_drive @ qd)
-        wheel = dict(N=N, Tx=Tx, Ty=Ty, gam=gam, nu_x=nu_x, nu_y=nu_y, y=jet[0], L=L)
-        F = -h - dU_dq + Q_damp + Q_creep + Q_drive
+        Q_damp = -jnp.einsum("kij,ij->k", Ed, fd)
+        powers = dict(dampers=Q_damp @ xd, creep=-jnp.sum(Tx * u_x + Ty * u_y), drive=Q_drive @ qd)
+        wheel = dict(N=N, Tx=Tx, Ty=Ty, gam=gam, nu_x=u_x / qd[0], nu_y=u_y / qd[0], y=jet[0], L=L)
+        F = -h - dU_dx[:nq] + Q_nc[:nq] + Q_drive
         if self.hold_speed:  # s'' prescribed; the traction L is the multiplier of the s equation
             e0 = jnp.zeros_like(F).at[0].set(1.0)
             qdd = jnp.linalg.solve(M.at[0].set(e0), F.at[0].set(as_array(acceleration)))
@@ -418,7 +535,7 @@ class SecondOrderModel(AbstractVehicleModel):
         else:
             qdd = jnp.linalg.solve(M, F)
             powers = dict(powers, traction=jnp.zeros(()))
-        return qdd, L, powers, wheel
+        return qdd, L, powers, wheel, dd
 
     def solver_args(self, speed, acceleration=0.0):
         """``(V0, dV/dT, C)``: the reference motion and Kalker's coefficients ``C`` (3,) of the creep patch, computed
@@ -428,13 +545,14 @@ class SecondOrderModel(AbstractVehicleModel):
 
     def _at(self, t, y, args):
         q, qd = self.coordinates(t, y, args)
-        return q, qd, self.accelerations(t, q, qd, args[1], args[2] if len(args) > 2 else None)
+        return q, qd, self.accelerations(t, q, qd, args[1], args[2] if len(args) > 2 else None,
+                                         self.track_deflections(y))
 
     def vector_field(self, t, y, args):
         """``dy/dT`` (the state is described in the module docstring); ``args`` from :meth:`solver_args`:
         ``(V0, dV/dT)`` [m/s, m/s^2], optionally with the creep coefficients."""
-        q, qd, (qdd, *_) = self._at(t, y, args)
-        return jnp.concatenate([qd.at[0].add(-(args[0] + args[1] * t)), qdd.at[0].add(-args[1])])
+        q, qd, (qdd, *_, dd) = self._at(t, y, args)
+        return jnp.concatenate([qd.at[0].add(-(args[0] + args[1] * t)), qdd.at[0].add(-args[1]), dd])
 
     __call__ = vector_field
 
@@ -448,7 +566,7 @@ class SecondOrderModel(AbstractVehicleModel):
 
     def diagnostics(self, t, y, args) -> Diagnostics:
         """Wheel forces, ``Y/Q``, creepages, the traction ``L`` and the body's lateral acceleration at one state."""
-        _, _, (qdd, L, _, wh) = self._at(t, y, args)
+        _, _, (qdd, L, _, wh, _) = self._at(t, y, args)
         veh = self.vehicle
         Y, Qv = wr.rail_forces(wh["N"], wh["Ty"], wh["gam"])
         YQ = jnp.maximum(Y[:, 0] / Qv[:, 0], -Y[:, 1] / Qv[:, 1])
@@ -462,9 +580,7 @@ class SecondOrderModel(AbstractVehicleModel):
         return self.coordinates(t, y, args)[1][0]
 
     def lateral_shifts(self, t, y, args) -> Array:
-        q, _ = self.coordinates(t, y, args)
-        a = self.vehicle.axle_positions
-        return -(q[1] + a * q[3]) - self.track(q[0] + a)[0]
+        return self.shifts(self.coordinates(t, y, args)[0], self.track_deflections(y))
 
     # -- states -------------------------------------------------------------------------------------------------
     def initial_state(self, y0_lateral: ArrayLike = 0.0, yaw: ArrayLike = 0.0, lateral_velocity: ArrayLike = 0.0):
@@ -476,7 +592,7 @@ class SecondOrderModel(AbstractVehicleModel):
         """
         x = self.rigid_model.initial_state(y0_lateral, yaw, lateral_velocity)
         nq = self.n_coordinates
-        return jnp.zeros(2 * nq).at[1].set(x[0]).at[3].set(x[2]).at[nq + 1].set(x[5])
+        return jnp.zeros(2 * nq + self.n_track).at[1].set(x[0]).at[3].set(x[2]).at[nq + 1].set(x[5])
 
     def is_possible_state(self, y) -> Array:
         """Finite, wheelsets within 10 mm beyond the flange clearance, frame yaw below 0.05 rad."""
