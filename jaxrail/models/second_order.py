@@ -29,16 +29,13 @@ are taken through it), exactly as in :class:`FirstOrderModel`.
 Track and wheel deformations (331,15), (43,14d), (45,1d): the lateral rail and tyre deviations enter the contact
 only through their sums ``e_ij + e*_ij = e_i +- d_i``. The lateral track shift ``d_i`` is modelled (option
 ``flexible_track``, on when the vehicle's ``track_lateral_stiffness`` ``c_r`` is finite): a massless spring
-``c_r d_i^2 / 2`` in ``U``, and the equation ``dT/dd_i - dU/dd_i + Q_di = 0`` of a coordinate without inertia,
-solved inside the vector field for the rate ``d_i'`` (four Newton steps; ``Q_di`` holds the creep and damper forces,
-which depend on ``d_i'`` through the slip of the rail under the wheel). ``d_i`` moves the wheelset's constrained
-heave and roll, but ``d_i'`` does not enter ``T``: the wheelset's roll inertia seen through the rail's motion
-(2.1 kg per wheelset on the example against a creep damping ``2 f22 / V`` of 7e5 N s/m at 30 m/s: a mode of
-3.5e5 1/s at 30 m/s, 1e5 1/s at 100 m/s) is the fast mode that the massless
-deformation of (45,1d) leaves out. The energy balance stays exact (``d_i'`` times its equation is zero). The gauge
-spreading ``e_i`` is not modelled (rigid gauge): it needs contact geometry as a function of the gauge as well as of
-the shift. A massless track needs creep (the creep damping sets ``d_i'``): with ``creep_scale = 0`` use a rigid
-track.
+``c_r d_i^2 / 2`` in ``U`` and the equation (45,1d) of a coordinate without inertia, solved inside the vector field
+for ``d_i'`` (:func:`jaxrail.models.second_order_forces.track_rates`). ``d_i`` moves the wheelset's constrained
+heave and roll, but ``d_i'`` does not enter ``T``: the wheelset's roll inertia seen through the rail's motion (2.1 kg
+per wheelset on the example against a creep damping ``2 f22 / V`` of 7e5 N s/m at 30 m/s, a mode of 3.5e5 1/s) is
+the fast mode that the massless deformation leaves out. The energy balance stays exact. The gauge spreading ``e_i``
+is not modelled (rigid gauge: it needs contact geometry as a function of the gauge). A massless track needs creep:
+with ``creep_scale = 0`` use a rigid track.
 
 Terms (equation numbers of the report)
 --------------------------------------
@@ -50,15 +47,7 @@ Terms (equation numbers of the report)
   the same function as :meth:`FirstOrderModel.potential_energy` (section 51 keeps (42,5) unchanged). The normal
   contact forces are constraint forces: through ``w_i(y_i)``, ``phi_i(y_i)`` their lateral resultant (the
   gravitational stiffness) is in ``dU/dq`` exactly.
-- dampers: Rayleigh function ``R = sum_ij (k_i/4) e_ij'^2`` of the spring deflections ``e_ij = w - a_i chi - w_i
-  +- b_i (phi - phi_i)`` ((46,1) with the first-order deflection), ``Q = -dR/dq'``, power ``-2R``.
-- creep (43,14a-c): the creep forces ``T_x, T_y`` (on the rail) of every contact from the creep law at the
-  creepages ``nu = u/s'``, with ``u`` the slip velocity of the wheel's contact point (35, (46,13)):
-  ``u_x = s' (1 - r_ij/r) -+ arm_ij psi' + r_ij chi_i'`` and ``u_y`` the lateral slip of
-  :func:`jaxrail.models.wheel_rail.creepages`. ``u`` is linear in ``q'``, so ``Q_creep = -(du/dq')^T T`` (a
-  ``jax.vjp``) and the creep power is ``-sum T . u``. The normal forces in the creep law are those of the
-  wheelset's quasi-static vertical and roll equilibrium (:func:`jaxrail.models.wheel_rail.normal_forces`, as
-  the first-order model; wheel and rail deformations ``e_ij`` are rigid).
+- dampers (46,1) and creep (43,14a-c), with the quasi-static normal forces: :mod:`jaxrail.models.second_order_forces`.
 - drive/brake torques ``M_i`` (41h, (43,14a-c)): the power ``M_i (s'/r - chi_i' + chi')`` (the torque acts between
   the wheelset and the body): ``Q_s = sum M_i / r``, ``Q_chi_i = -M_i`` (as (54,23a)), ``Q_chi = sum M_i``.
 - traction (41g, (52,10)): with ``traction="hold"`` (default) the speed is held, ``s'' = dV/dT``, by a force
@@ -71,22 +60,14 @@ Energy balance (end of 45): ``d(T + U)/dT = power(t, y, args)``, the power of da
 :meth:`SecondOrderModel.energy` gives ``T + U`` (absolute, with the forward motion), :meth:`power_terms` the
 separate powers.
 
-Solver: the spin perturbations relax in ``~ I_yi s' / (2 f11 r^2)`` (an eigenvalue of -2230 1/s at 30 m/s on the
-example, 0.45 ms), far faster than the lateral motion (1-3 Hz). The default explicit Tsit5 of
-:func:`jaxrail.simulate` is stable on it with steps of ~1.3 ms (747 steps per simulated second, 1.2 s of CPU);
-the implicit, L-stable ``diffrax.Kvaerno5()`` also works (``solver=``) but measured 10x slower here (1467 steps
-and 13 s per simulated second: each step's Newton solve needs the Jacobian of this Lagrangian field). Use Tsit5 unless the speed is very low (the spin mode's rate grows as ``1/V``: below
-~5 m/s prefer Kvaerno5).
-
-Differences to :class:`FirstOrderModel` at first order (tested): the wheelset heave and roll inertia
-(``O(gamma0^2)`` in ``T``), the gyroscopic terms (default on here, off there), and the pitch inertia: here
-``I_y`` with the speed held (the first-order model's ``I_y*`` of (52,6) is the free-running pitch inertia); the
-longitudinal creepage uses the actual contact arm (the first-order model the nominal ``b``), and the spin is
-integrated instead of the quasi-static free rolling.
+Solver: the default explicit Tsit5 of :func:`jaxrail.simulate`; the spin perturbations relax at ``2 f11 r^2 /
+(I_yi s')`` (2230 1/s at 30 m/s on the example, growing as ``1/V``): below ~5 m/s prefer ``diffrax.Kvaerno5()``.
+Measurements and the differences to :class:`FirstOrderModel` at first order (wheelset heave and roll inertia,
+gyroscopic terms, ``I_y`` vs ``I_y*``, actual vs nominal contact arm, integrated spin): docs/second_order.md.
 
 Example:
     >>> model = jr.SecondOrderModel(jr.examples.two_axle())
-    >>> sol = jr.simulate(model, speed=30.0, t1=1.0, y0_lateral=0.003, solver=diffrax.Kvaerno5())
+    >>> sol = jr.simulate(model, speed=30.0, t1=1.0, y0_lateral=0.003)
 """
 
 from __future__ import annotations
@@ -101,11 +82,12 @@ from ..contact import AbstractCreepLaw
 from ..core._custom_types import Array, ArrayLike
 from ..core.checks import as_array, require
 from ..geometry.wheelset import AbstractWheelsetGeometry
-from ..vehicle import GRAVITY, Vehicle
+from ..vehicle import Vehicle
 from . import wheel_rail as wr
 from .base import AbstractVehicleModel, Diagnostics
 from .first_order import FirstOrderModel
-from .second_order_kinematics import positions, rotation_rates, weighted
+from .second_order_forces import contact_forces, generalized_forces, slip_velocities, track_rates, wheels
+from .second_order_kinematics import kane_terms, positions, rotation_rates, weighted
 
 __all__ = ["SecondOrderModel"]
 
@@ -115,12 +97,6 @@ _BODY = ("s", "v", "phi", "psi", "w", "chi")
 def _value(x, t):
     """A prescribed input: an array, or a function of time ``t -> array``."""
     return as_array(x(t)) if callable(x) else x
-
-
-def _wheels(geo):
-    """Contact angle, rolling radius and arm (n, 2) per wheel (column 0 right, 1 left) from the geometry (n, 8)."""
-    return (jnp.stack([geo[:, 3], geo[:, 2]], axis=-1), jnp.stack([geo[:, 5], geo[:, 4]], axis=-1),
-            jnp.stack([geo[:, 7], geo[:, 6]], axis=-1))
 
 
 class SecondOrderModel(AbstractVehicleModel):
@@ -363,20 +339,6 @@ class SecondOrderModel(AbstractVehicleModel):
         return self.kinetic_energy(q, qd, jet, d) + self.potential_energy(q, jet, d)
 
     # -- non-conservative forces --------------------------------------------------------------------------------
-    def _slip(self, q, rate, wd_i, phid_i, geo):
-        """Slip velocities ``(u_x, u_y)`` (n, 2) [m/s] of the wheels' contact points over the rails (35), (46,13),
-        linear in the rates ``(q', d', w_i', phi_i')``: the creepages are ``u / s'``."""
-        veh = self.vehicle
-        a, r0, n, nq = veh.axle_positions, veh.rolling_radius, self.n_wheelsets, self.n_coordinates
-        gam, rad, arm = _wheels(geo)
-        qd, dd = self._split(rate)
-        sd, psid = qd[0], qd[3]
-        # (46,13) at unit speed with the yaw term s' psi: the slip velocity itself; d' moves the rail under the wheel
-        _, u_y = wr.creepages(qd[1] + a * psid, jnp.full(n, psid), jnp.full(n, sd * q[3]), dd, rad, arm, gam,
-                              phid_i, wd_i, veh.contact_half_distance, r0, jnp.ones(()))
-        u_x = sd * (1.0 - rad / r0) - wr.SIGN * arm * psid + rad * qd[6:nq, None]
-        return u_x, u_y
-
     def _rate_maps(self, x, jet):
         """Everything linear in the rates of ``x = (q, d)``, at the unit rate vectors ``e_k`` (the Jacobians, one row
         per entry of ``x``), in one vmapped pass: the position rates ``dp/dT`` (:func:`positions`), the constrained
@@ -388,45 +350,18 @@ class SecondOrderModel(AbstractVehicleModel):
         def at(rate):
             p_d, (wd_i, phid_i, yd) = jax.jvp(lambda xx: self._positions(xx, jet), (x,), (rate,))[1]
             ed = rigid._deflections_from(self._q5(rate), wd_i, phid_i)  # linear: the deflection rates
-            return p_d, wd_i, phid_i, yd, ed, self._slip(q, rate, wd_i, phid_i, geo)
+            qd, dd = self._split(rate)
+            return p_d, wd_i, phid_i, yd, ed, slip_velocities(self.vehicle, q, qd, dd, wd_i, phid_i, geo)
 
         return jax.vmap(at)(jnp.eye(x.shape[0], dtype=x.dtype))
 
     def _inertia_terms(self, x, xd, jet, A_p):
-        """``M`` and the velocity terms ``h`` of ``d/dT dT/dq' - dT/dq = M q'' + h`` (Kane's form, see
-        :mod:`jaxrail.models.second_order_kinematics`) at ``x = (q, d)`` moving at ``x' = (q', d')``; ``A_p`` the
-        ``q``-rows of the position rates of :meth:`_rate_maps`.
-
-        ``T`` depends on ``d`` but not on ``d'``: the time derivative of ``dT/dq'`` takes the ``d'`` terms, and the
-        position part gains ``(d2 p/dq_k dd . d')^T K u_p``, which the symmetry of second derivatives cancels on a
-        rigid track."""
-        veh, nq, nx = self.vehicle, self.n_coordinates, x.shape[0]
-        qd = xd[:nq]
-        pos = lambda xx: self._positions(xx, jet)[0]  # noqa: E731
-        xq = self._xq(qd)
-        acc_p = jax.jvp(lambda xx: jax.jvp(pos, (xx,), (xq,))[1], (x,), (xd,))[1]  # d/dT (A_p) q'
-        A_p = A_p[:nq]
-        u_p = qd @ A_p
-
-        def omega(xx, rate):
-            return self._omega(xx, rate, jet)
-
-        eye_q, eye_x = jnp.eye(nq, dtype=x.dtype), jnp.eye(nx, dtype=x.dtype)
-        O, dO = jax.vmap(lambda a, b: jax.jvp(lambda xx: omega(xx, a), (x,), (b,)))(
-            jnp.concatenate([eye_q, jnp.broadcast_to(qd, (nq, nq))]),
-            jnp.concatenate([jnp.broadcast_to(xd, (nq, nx)), eye_x[:nq]]))
-        A_w, A_w_dot, D_w, u_w = O[:nq], dO[:nq], dO[nq:], O[nq]  # u_w = omega(x, q'), D_w[k] = d omega/dq_k
-        A = jnp.concatenate([A_p, A_w], axis=1)
-        KA = jax.vmap(lambda r: weighted(veh, r))(A)
-        Ku = weighted(veh, jnp.concatenate([u_p, u_w]))
-        Ku_p, Ku_w = Ku[:A_p.shape[1]], Ku[A_p.shape[1]:]
-        M = A @ KA.T
-        h = KA @ jnp.concatenate([acc_p, qd @ A_w_dot]) + A_w_dot @ Ku_w - D_w @ Ku_w
-        if self.flexible_track:
-            xdd = jnp.concatenate([jnp.zeros(nq, dtype=x.dtype), xd[nq:]])
-            extra = jax.vmap(lambda e: jax.jvp(lambda xx: jax.jvp(pos, (xx,), (e,))[1], (x,), (xdd,))[1])(eye_x[:nq])
-            h = h + extra @ Ku_p
-        return M, h
+        """``M`` and the velocity terms ``h`` of ``d/dT dT/dq' - dT/dq = M q'' + h`` at ``x = (q, d)`` moving at
+        ``x' = (q', d')`` (:func:`~jaxrail.models.second_order_kinematics.kane_terms`); ``A_p`` the position rates
+        of :meth:`_rate_maps`."""
+        return kane_terms(self.vehicle, lambda xx: self._positions(xx, jet)[0],
+                          lambda xx, rate: self._omega(xx, rate, jet), x, xd, self._xq(xd[:self.n_coordinates]),
+                          A_p[:self.n_coordinates], self.flexible_track)
 
     # -- equations of motion ------------------------------------------------------------------------------------
     def accelerations(self, t, q, qd, acceleration=0.0, coefficients=None, d=None):
@@ -447,7 +382,7 @@ class SecondOrderModel(AbstractVehicleModel):
         deflections obey ``dT/dd - dU/dd + Q_d = 0`` ((45,1d) with ``e_ij + e*_ij = +- d_i``), an equation for
         ``d'`` (in ``Q_d``, through the creep and damper forces) solved by Newton's method before ``q''``.
         """
-        veh, g = self.vehicle, GRAVITY
+        veh = self.vehicle
         n, r0, nq = self.n_wheelsets, veh.rolling_radius, self.n_coordinates
         rigid = self.rigid_model
         d = jnp.zeros(n, dtype=q.dtype) if d is None else d
@@ -461,41 +396,9 @@ class SecondOrderModel(AbstractVehicleModel):
         dU_dx = jnp.zeros(nx).at[1:6].set(Uq) + Wd @ Uw + Phid @ Uphi + Yd @ Uy
         if self.flexible_track:
             dU_dx = dU_dx.at[nq:].add(Ud)
-        # creep forces at the creepages u/s' with the quasi-static normal forces (as the first-order model)
-        gam, rad, arm = _wheels(geo)
-        law, patch_at = rigid.creep_law, wr.creep_patch(veh, self.patch, coefficients)
-        spin = (-wr.SIGN * jnp.sin(gam) / rad) if self.spin_creep else jnp.zeros_like(gam)
-        e = rigid._deflections_from(self._q5(q), w_i, phi_i)
-        pre = 2 * veh.wheel_loads - g * veh.wheelset_mass  # spring preload per axle [N]
-        Mgyro = veh.wheelset_spin_inertia * qd[0] / r0 * qd[3] if self.gyroscopic else jnp.zeros(())
-
-        def contact(xd):
-            """Damper and creep forces at the rates ``x'``: ``(fd, Tx, Ty, N, u_x, u_y, ed)``."""
-            u_x, u_y = xd @ Sx.reshape(nx, -1), xd @ Sy.reshape(nx, -1)
-            u_x, u_y, ed = u_x.reshape(n, 2), u_y.reshape(n, 2), (xd @ Ed.reshape(nx, -1)).reshape(n, 2)
-            fd = 0.5 * veh.damper_rate[:, None] * ed  # Rayleigh function R = sum (k_i/4) e_ij'^2
-            F_spring = 0.5 * veh.spring_rate[:, None] * e + 0.5 * pre[:, None] + fd
-            load = g * veh.wheelset_mass + jnp.sum(F_spring, axis=-1)
-            # the spin's roll moment on the wheelset, -I_yi (s'/r) psi' (45,1c)
-            Mx = veh.suspension_half_track * (F_spring[:, 0] - F_spring[:, 1]) - Mgyro
-            nu_x, nu_y = u_x / qd[0], u_y / qd[0]
-
-            def creep(N):
-                tx, ty = law.forces(nu_x, nu_y, spin, patch_at(N), N)
-                return self.creep_scale * tx, self.creep_scale * ty
-
-            N0, _, _ = wr.normal_forces(load, Mx, jnp.zeros_like(nu_y), gam, rad, arm)
-            N1, _, _ = wr.normal_forces(load, Mx, creep(N0)[1], gam, rad, arm)  # second pass with the creep forces
-            Tx, Ty = creep(N1)
-            N, _, _ = wr.normal_forces(load, Mx, Ty, gam, rad, arm)
-            return fd, Tx, Ty, N, u_x, u_y, ed
-
-        def Q_of(xd, out):
-            """``Q = -dR/dx' - (du/dx')^T T`` of the dampers and creep at ``x'`` (all entries of ``x``)."""
-            fd, Tx, Ty = out[:3]
-            return -(jnp.einsum("kij,ij->k", Ed, fd) + jnp.einsum("kij,ij->k", Sx, Tx)
-                     + jnp.einsum("kij,ij->k", Sy, Ty))
-
+        # damper and creep forces (creep at u/s' with the quasi-static normal forces, as the first-order model)
+        maps = (Ed, Sx, Sy)
+        contact = contact_forces(self, q, qd, w_i, phi_i, geo, maps, coefficients)
         if self.flexible_track:
             # (45,1d): dT/dd - dU/dd + Q_d(d') = 0; Q_d depends on d_i' only through wheelset i (diagonal Jacobian)
             T_d = jax.vmap(lambda ek: jax.jvp(lambda xx: self._T(xx, qd, jet), (x,), (ek,))[1])(
@@ -504,20 +407,15 @@ class SecondOrderModel(AbstractVehicleModel):
 
             def resid(dd):
                 xd = jnp.concatenate([qd, dd])
-                return Q_of(xd, contact(xd))[nq:] + static
+                return generalized_forces(maps, *contact(xd)[:3])[nq:] + static
 
-            def newton(_, dd):
-                r, dr = jax.jvp(resid, (dd,), (jnp.ones_like(dd),))
-                dr = jnp.where(dr < 0.0, dr, -1.0)  # creep and dampers resist d'; a finite step where they are off
-                return dd - r / dr
-
-            dd = jax.lax.fori_loop(0, 4, newton, jnp.zeros(n, dtype=q.dtype))
+            dd = track_rates(resid, n, q.dtype)
             xd = jnp.concatenate([qd, dd])
         else:
             dd, xd = jnp.zeros(0, dtype=q.dtype), qd
         out = contact(xd)
         fd, Tx, Ty, N, u_x, u_y, ed = out
-        Q_nc = Q_of(xd, out)
+        Q_nc = generalized_forces(maps, fd, Tx, Ty)
         M, h = self._inertia_terms(x, xd, jet, P_d)
         # drive/brake torques between wheelsets and body; buffer force on s
         Mt = _value(self.torque, t)
@@ -525,7 +423,7 @@ class SecondOrderModel(AbstractVehicleModel):
         Q_drive = jnp.zeros(nq).at[0].set(jnp.sum(Mt) / r0 + L).at[5].set(jnp.sum(Mt)).at[6:].set(-Mt)
         Q_damp = -jnp.einsum("kij,ij->k", Ed, fd)
         powers = dict(dampers=Q_damp @ xd, creep=-jnp.sum(Tx * u_x + Ty * u_y), drive=Q_drive @ qd)
-        wheel = dict(N=N, Tx=Tx, Ty=Ty, gam=gam, nu_x=u_x / qd[0], nu_y=u_y / qd[0], y=jet[0], L=L)
+        wheel = dict(N=N, Tx=Tx, Ty=Ty, gam=wheels(geo)[0], nu_x=u_x / qd[0], nu_y=u_y / qd[0], y=jet[0], L=L)
         F = -h - dU_dx[:nq] + Q_nc[:nq] + Q_drive
         if self.hold_speed:  # s'' prescribed; the traction L is the multiplier of the s equation
             e0 = jnp.zeros_like(F).at[0].set(1.0)

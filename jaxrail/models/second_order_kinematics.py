@@ -39,7 +39,7 @@ import jax.numpy as jnp
 
 from ..core._custom_types import Array
 
-__all__ = ["body_rotation", "positions", "rotation_rates", "velocities", "weighted", "kinetic_energy"]
+__all__ = ["body_rotation", "positions", "rotation_rates", "velocities", "weighted", "kinetic_energy", "kane_terms"]
 
 
 def _rx(a):
@@ -140,3 +140,37 @@ def kinetic_energy(veh, q, qd, w_i, phi_i, wd_i, phid_i, gyroscopic: bool = True
     """
     u = velocities(veh, q, qd, w_i, phi_i, wd_i, phid_i, gyroscopic)
     return 0.5 * jnp.dot(u, weighted(veh, u))
+
+
+def kane_terms(veh, pos, omega, x: Array, xd: Array, xq: Array, A_p: Array, flexible: bool):
+    """``M`` and the velocity terms ``h`` of ``d/dT dT/dq' - dT/dq = M q'' + h`` (Kane's form, module docstring).
+
+    ``pos(x)`` the positions of :func:`positions` and ``omega(x, rate)`` the rotation rates of
+    :func:`rotation_rates` as functions of the extended coordinates ``x = (q, d)`` (``d`` the massless track
+    deflections of a flexible track, else ``x = q``) moving at ``x' = xd``; ``xq`` the rate ``(q', 0)`` (the rates
+    that enter ``T``), ``A_p`` the ``q``-rows of the position rates ``dp/dT``.
+
+    ``T`` depends on ``d`` but not on ``d'``: the time derivative of ``dT/dq'`` takes the ``d'`` terms, and the
+    position part gains ``(d2 p/dq_k dd . d')^T K u_p``, which the symmetry of second derivatives cancels on a rigid
+    track (``flexible=False``).
+    """
+    nq, nx = A_p.shape[0], x.shape[0]
+    qd = xd[:nq]
+    acc_p = jax.jvp(lambda xx: jax.jvp(pos, (xx,), (xq,))[1], (x,), (xd,))[1]  # d/dT (A_p) q'
+    u_p = qd @ A_p
+    eye_q, eye_x = jnp.eye(nq, dtype=x.dtype), jnp.eye(nx, dtype=x.dtype)
+    O, dO = jax.vmap(lambda a, b: jax.jvp(lambda xx: omega(xx, a), (x,), (b,)))(
+        jnp.concatenate([eye_q, jnp.broadcast_to(qd, (nq, nq))]),
+        jnp.concatenate([jnp.broadcast_to(xd, (nq, nx)), eye_x[:nq]]))
+    A_w, A_w_dot, D_w, u_w = O[:nq], dO[:nq], dO[nq:], O[nq]  # u_w = omega(x, q'), D_w[k] = d omega/dq_k
+    A = jnp.concatenate([A_p, A_w], axis=1)
+    KA = jax.vmap(lambda r: weighted(veh, r))(A)
+    Ku = weighted(veh, jnp.concatenate([u_p, u_w]))
+    Ku_p, Ku_w = Ku[:A_p.shape[1]], Ku[A_p.shape[1]:]
+    M = A @ KA.T
+    h = KA @ jnp.concatenate([acc_p, qd @ A_w_dot]) + A_w_dot @ Ku_w - D_w @ Ku_w
+    if flexible:
+        xdd = jnp.concatenate([jnp.zeros(nq, dtype=x.dtype), xd[nq:]])
+        extra = jax.vmap(lambda e: jax.jvp(lambda xx: jax.jvp(pos, (xx,), (e,))[1], (x,), (xdd,))[1])(eye_x[:nq])
+        h = h + extra @ Ku_p
+    return M, h
