@@ -13,12 +13,17 @@ Parameter studies on top of them, in :mod:`jaxrail.studies`: ``jr.sweep`` (chunk
 
 Importing jaxrail switches JAX to float64 (eigenvalues and critical speeds need it) and turns on JAX's persistent
 compilation cache in a per-user directory (``JAXRAIL_CACHE_DIR`` moves it, ``JAXRAIL_CACHE_DIR=off`` turns it off;
-see :mod:`jaxrail.core.cache`).
+see :mod:`jaxrail.core.cache`). It also selects XLA's quicker-compiling CPU kernel emitters (``XLA_FLAGS``;
+``JAXRAIL_XLA_DEFAULTS=off`` keeps XLA's defaults; see :mod:`jaxrail.core.xla`).
 """
 
 import typing as _typing
 
-import jax as _jax
+from .core.xla import apply_xla_defaults as _apply_xla_defaults
+
+_apply_xla_defaults()  # before JAX creates its CPU backend
+
+import jax as _jax  # noqa: E402
 
 _jax.config.update("jax_enable_x64", True)
 

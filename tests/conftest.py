@@ -1,5 +1,6 @@
 import gc
 
+import jaxrail  # noqa: F401  (first: its XLA flags and cache settings apply before JAX's backend starts)
 import jax
 import pytest
 

@@ -43,6 +43,32 @@ def test_enable_sets_jax_to_cache_every_program(monkeypatch, tmp_path):
             jax.config.update(k, v)
 
 
+def test_xla_flags_added_unless_set_or_turned_off(monkeypatch):
+    from jaxrail.core import xla
+
+    monkeypatch.delenv("JAXRAIL_XLA_DEFAULTS", raising=False)
+    monkeypatch.setenv("XLA_FLAGS", "--xla_force_host_platform_device_count=4")
+    assert xla.apply_xla_defaults() == xla.CPU_FLAGS
+    assert os.environ["XLA_FLAGS"].split() == ["--xla_force_host_platform_device_count=4", *xla.CPU_FLAGS]
+    assert xla.apply_xla_defaults() == ()  # idempotent
+    monkeypatch.setenv("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=true")  # the user's own setting is kept
+    assert xla.apply_xla_defaults() == () and os.environ["XLA_FLAGS"] == "--xla_cpu_use_fusion_emitters=true"
+    monkeypatch.delenv("XLA_FLAGS")
+    for off in ("off", "0", "NO"):
+        monkeypatch.setenv("JAXRAIL_XLA_DEFAULTS", off)
+        assert xla.apply_xla_defaults() == () and "XLA_FLAGS" not in os.environ
+
+
+def test_import_jaxrail_sets_the_xla_flags_before_the_backend_starts():
+    code = ("import os, jaxrail, jax.numpy as jnp\n"
+            "jnp.ones(2).sum().block_until_ready()\n"
+            "print(os.environ['XLA_FLAGS'])\n")
+    env = {k: v for k, v in os.environ.items() if k not in ("XLA_FLAGS", "JAXRAIL_XLA_DEFAULTS")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["--xla_cpu_use_fusion_emitters=false"]
+
+
 def test_unwritable_cache_directory_is_skipped(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("not a directory")
