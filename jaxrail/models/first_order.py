@@ -301,27 +301,31 @@ class FirstOrderModel(AbstractVehicleModel):
         return -(q[0] + self.vehicle.axle_positions * q[2] - d) - al
 
     # -- forces -------------------------------------------------------------------------------------------------
-    def _patch_at(self):
-        """``N -> ContactPatch`` of the creep patch (:func:`jaxrail.models.wheel_rail.creep_patch`)."""
-        return wr.creep_patch(self.vehicle, self.patch)
+    def _patch_at(self, coefficients=None):
+        """``N -> ContactPatch`` of the creep patch (:func:`jaxrail.models.wheel_rail.creep_patch`); ``coefficients``
+        Kalker's ``(C11, C22, C23)`` when precomputed (:meth:`solver_args`)."""
+        return wr.creep_patch(self.vehicle, self.patch, coefficients)
 
-    def forces(self, t, state, speed):
-        """Everything the vector field needs at ``(t, state)``; ``speed = (V0, dV/dT)`` [m/s, m/s^2].
+    def forces(self, t, state, speed, coefficients=None):
+        """Everything the vector field needs at ``(t, state)``; ``speed = (V0, dV/dT)`` [m/s, m/s^2];
+        ``coefficients`` Kalker's coefficients of the creep patch (3,) when precomputed (:meth:`solver_args`).
 
         Returns ``(generalized_force (5,), ddot_d (n,) or None, Diagnostics)``.
         """
         q, qd, d, s, V = self._split(t, state, speed)
         law, geometry = self.creep_law, self.contact_geometry
-        ddot = self._track_rate(law, geometry, q, qd, d, s, V) if self.flexible_track else jnp.zeros(self.n_axles)
-        Qgen, diag = self._generalized(law, geometry, q, qd, d, ddot, s, V)
+        patch_at = self._patch_at(coefficients)
+        ddot = (self._track_rate(law, geometry, patch_at, q, qd, d, s, V) if self.flexible_track
+                else jnp.zeros(self.n_axles))
+        Qgen, diag = self._generalized(law, geometry, patch_at, q, qd, d, ddot, s, V)
         return Qgen, (ddot if self.flexible_track else None), diag
 
-    def _track_rate(self, law, geometry, q, qd, d, s, V):
+    def _track_rate(self, law, geometry, patch_at, q, qd, d, s, V):
         """``dd_i/dT`` such that ``c_r d_i = H_i`` (massless track spring), three Newton steps; 0 where rigid."""
         cr, rigid = self._track_stiffness()
 
         def resid(dd):
-            _, diag = self._generalized(law, geometry, q, qd, d, dd, s, V)
+            _, diag = self._generalized(law, geometry, patch_at, q, qd, d, dd, s, V)
             return diag.H - cr * d
 
         def newton(_, dd):
@@ -331,7 +335,7 @@ class FirstOrderModel(AbstractVehicleModel):
 
         return jnp.where(rigid, 0.0, jax.lax.fori_loop(0, 3, newton, jnp.zeros_like(d)))
 
-    def _generalized(self, law, geometry, q, qd, d, ddot, s, V):
+    def _generalized(self, law, geometry, patch_at, q, qd, d, ddot, s, V):
         veh, g = self.vehicle, GRAVITY
         a, n = veh.axle_positions, self.n_axles
         r0 = veh.rolling_radius
@@ -369,8 +373,6 @@ class FirstOrderModel(AbstractVehicleModel):
         nu_x0, nu_y = wr.creepages(qd[0] + a * psid, jnp.full(n, psid), jnp.full(n, psi), ddot, rad, arm, gam,
                                    phid_i, wd_i, veh.contact_half_distance, r0, V)
         spin = (-wr.SIGN * jnp.sin(gam) / rad) if self.spin_creep else jnp.zeros_like(nu_y)
-
-        patch_at = self._patch_at()
 
         def creep(nx, ny, sp, N):
             tx, ty = law.forces(nx, ny, sp, patch_at(N), N)
@@ -412,12 +414,15 @@ class FirstOrderModel(AbstractVehicleModel):
         return jnp.linalg.inv(self.mass_matrix())
 
     def solver_args(self, speed, acceleration=0.0):
-        """``(V0, dV/dT, M^-1)``: the inverse mass matrix once per solve, not per evaluation."""
-        return as_array(speed), as_array(acceleration), self.inverse_mass_matrix()
+        """``(V0, dV/dT, M^-1, C)``: the inverse mass matrix and Kalker's coefficients ``C`` (3,) of the creep patch
+        once per solve, not per evaluation (they depend on the vehicle only)."""
+        coefficients = self._patch_at()(jnp.ones(())).coefficients
+        return as_array(speed), as_array(acceleration), self.inverse_mass_matrix(), coefficients
 
     def vector_field(self, t, state, args):
-        """``dy/dT`` for diffrax: ``args = (V0, dV/dT)`` [m/s, m/s^2] or ``(V0, dV/dT, M^-1)``; ``V = V0 + T dV/dT``."""
-        Qgen, ddot, _ = self.forces(t, state, args[:2])
+        """``dy/dT`` for diffrax: ``args = (V0, dV/dT)`` [m/s, m/s^2], optionally with ``M^-1`` and the creep
+        coefficients (:meth:`solver_args`); ``V = V0 + T dV/dT``."""
+        Qgen, ddot, _ = self.forces(t, state, args[:2], args[3] if len(args) > 3 else None)
         Minv = args[2] if len(args) > 2 else self.inverse_mass_matrix()
         out = [state[5:10], Minv @ Qgen]
         if self.flexible_track:
@@ -430,7 +435,7 @@ class FirstOrderModel(AbstractVehicleModel):
 
     def diagnostics(self, t, state, args) -> Diagnostics:
         """Wheel forces, Y/Q, creepages, traction (52,10) and body lateral acceleration at one state."""
-        Qgen, _, diag = self.forces(t, state, args[:2])
+        Qgen, _, diag = self.forces(t, state, args[:2], args[3] if len(args) > 3 else None)
         Minv = args[2] if len(args) > 2 else self.inverse_mass_matrix()
         qdd = Minv @ Qgen
         acc = qdd[0] + self.vehicle.cg_height * qdd[1] + self.vehicle.body_cg_offset * qdd[2]
