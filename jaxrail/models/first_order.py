@@ -366,29 +366,17 @@ class FirstOrderModel(AbstractVehicleModel):
         spin_rate = veh.wheelset_spin_inertia * V / r0
         Mx_gyro = -spin_rate * psid if self.gyroscopic else jnp.zeros(n)
 
-        # contact geometry in the report's indices: column 0 right (1), column 1 left (2)
-        gam = jnp.stack([geo[:, 3], geo[:, 2]], axis=-1)
-        rad = jnp.stack([geo[:, 5], geo[:, 4]], axis=-1)
-        arm = jnp.stack([geo[:, 7], geo[:, 6]], axis=-1)
-        nu_x0, nu_y = wr.creepages(qd[0] + a * psid, jnp.full(n, psid), jnp.full(n, psi), ddot, rad, arm, gam,
-                                   phid_i, wd_i, veh.contact_half_distance, r0, V)
-        spin = (-wr.SIGN * jnp.sin(gam) / rad) if self.spin_creep else jnp.zeros_like(nu_y)
-
-        def creep(nx, ny, sp, N):
-            tx, ty = law.forces(nx, ny, sp, patch_at(N), N)
-            return self.creep_scale * tx, self.creep_scale * ty
-
-        load, zero = Gi + Fz_s, jnp.zeros_like(nu_y)
-        N0, _, _ = wr.normal_forces(load, Mx_s + Mx_gyro, zero, gam, rad, arm)
-        nu_x, tx0, ty0 = wr.free_rolling(creep, nu_x0, nu_y, spin, N0)
-        N1, _, _ = wr.normal_forces(load, Mx_s + Mx_gyro, ty0, gam, rad, arm)  # second pass with the creep forces
-        Tx, Ty = creep(nu_x, nu_y, spin, N1)
-        N, FzT, MxT = wr.normal_forces(load, Mx_s + Mx_gyro, Ty, gam, rad, arm)
+        # creepages, free rolling and the creep and normal forces (contact geometry in the report's indices:
+        # column 0 right (1), column 1 left (2))
+        load = Gi + Fz_s
+        c = wr.contact_forces(law, patch_at, self.creep_scale, geo, load, Mx_s + Mx_gyro, qd[0] + a * psid,
+                              jnp.full(n, psid), jnp.full(n, psi), ddot, phid_i, wd_i, veh.contact_half_distance, r0,
+                              V, spin_creep=self.spin_creep)
+        gam, rad, N, Tx, Ty, FzT, MxT = c["gam"], c["rad"], c["N"], c["Tx"], c["Ty"], c["FzT"], c["MxT"]
+        nu_x, nu_y, FyT, Mz = c["nu_x"], c["nu_y"], c["FyT"], c["Mz"]
 
         # creep generalized forces (virtual work, wheelset quasi-static in roll and heave)
-        FyT = -(Ty[:, 0] * jnp.cos(gam[:, 0]) + Ty[:, 1] * jnp.cos(gam[:, 1]))
         F_axle = FyT + FzT * dw_dv + (MxT + Mx_gyro) * dphi_dv
-        Mz = arm[:, 0] * Tx[:, 0] - arm[:, 1] * Tx[:, 1]
         Q_creep = jnp.zeros(5).at[0].set(jnp.sum(F_axle)).at[2].set(jnp.sum(a * F_axle + Mz))
         if self.gyroscopic:  # Mx_gyro's share through dphi_dv is in F_axle; the frame's yaw moment:
             Q_creep = Q_creep.at[2].add(jnp.sum(spin_rate * phid_i))

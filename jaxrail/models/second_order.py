@@ -86,7 +86,7 @@ from ..vehicle import Vehicle
 from . import wheel_rail as wr
 from .base import AbstractVehicleModel, Diagnostics
 from .first_order import FirstOrderModel
-from .second_order_forces import contact_forces, generalized_forces, slip_velocities, track_rates, wheels
+from .second_order_forces import contact_forces, generalized_forces, slip_velocities, track_rates
 from .second_order_kinematics import kane_terms, positions, rotation_rates, weighted
 
 __all__ = ["SecondOrderModel"]
@@ -423,7 +423,8 @@ class SecondOrderModel(AbstractVehicleModel):
         Q_drive = jnp.zeros(nq).at[0].set(jnp.sum(Mt) / r0 + L).at[5].set(jnp.sum(Mt)).at[6:].set(-Mt)
         Q_damp = -jnp.einsum("kij,ij->k", Ed, fd)
         powers = dict(dampers=Q_damp @ xd, creep=-jnp.sum(Tx * u_x + Ty * u_y), drive=Q_drive @ qd)
-        wheel = dict(N=N, Tx=Tx, Ty=Ty, gam=wheels(geo)[0], nu_x=u_x / qd[0], nu_y=u_y / qd[0], y=jet[0], L=L)
+        wheel = dict(N=N, Tx=Tx, Ty=Ty, gam=wr.wheel_contacts(geo)[0], nu_x=u_x / qd[0], nu_y=u_y / qd[0], y=jet[0],
+                     L=L)
         F = -h - dU_dx[:nq] + Q_nc[:nq] + Q_drive
         if self.hold_speed:  # s'' prescribed; the traction L is the multiplier of the s equation
             e0 = jnp.zeros_like(F).at[0].set(1.0)

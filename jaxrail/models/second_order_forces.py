@@ -29,13 +29,7 @@ from ..core._custom_types import Array
 from ..vehicle import GRAVITY
 from . import wheel_rail as wr
 
-__all__ = ["wheels", "slip_velocities", "contact_forces", "generalized_forces", "track_rates"]
-
-
-def wheels(geo: Array):
-    """Contact angle, rolling radius and arm (n, 2) per wheel (column 0 right, 1 left) from the geometry (n, 8)."""
-    return (jnp.stack([geo[:, 3], geo[:, 2]], axis=-1), jnp.stack([geo[:, 5], geo[:, 4]], axis=-1),
-            jnp.stack([geo[:, 7], geo[:, 6]], axis=-1))
+__all__ = ["slip_velocities", "contact_forces", "generalized_forces", "track_rates"]
 
 
 def slip_velocities(vehicle, q: Array, qd: Array, dd: Array, wd_i: Array, phid_i: Array, geo: Array):
@@ -44,7 +38,7 @@ def slip_velocities(vehicle, q: Array, qd: Array, dd: Array, wd_i: Array, phid_i
     deflection rates): the creepages are ``u / s'``."""
     a, r0 = vehicle.axle_positions, vehicle.rolling_radius
     n = a.shape[0]
-    gam, rad, arm = wheels(geo)
+    gam, rad, arm = wr.wheel_contacts(geo)
     sd, psid = qd[0], qd[3]
     # (46,13) at unit speed with the yaw term s' psi: the slip velocity itself; d' moves the rail under the wheel
     _, u_y = wr.creepages(qd[1] + a * psid, jnp.full(n, psid), jnp.full(n, sd * q[3]), dd, rad, arm, gam,
@@ -66,7 +60,7 @@ def contact_forces(model, q: Array, qd: Array, w_i: Array, phi_i: Array, geo: Ar
     veh, rigid, g = model.vehicle, model.rigid_model, GRAVITY
     Ed, Sx, Sy = maps
     nx, n, r0 = Ed.shape[0], model.n_wheelsets, veh.rolling_radius
-    gam, rad, arm = wheels(geo)
+    gam, rad, arm = wr.wheel_contacts(geo)
     law, patch_at = rigid.creep_law, wr.creep_patch(veh, model.patch, coefficients)
     spin = (-wr.SIGN * jnp.sin(gam) / rad) if model.spin_creep else jnp.zeros_like(gam)
     e = rigid._deflections_from(q[1:6], w_i, phi_i)
@@ -83,14 +77,13 @@ def contact_forces(model, q: Array, qd: Array, w_i: Array, phi_i: Array, geo: Ar
         Mx = veh.suspension_half_track * (F_spring[:, 0] - F_spring[:, 1]) - Mgyro
         nu_x, nu_y = u_x / qd[0], u_y / qd[0]
 
-        def creep(N):
-            tx, ty = law.forces(nu_x, nu_y, spin, patch_at(N), N)
+        def creep(nx, ny, sp, N):
+            tx, ty = law.forces(nx, ny, sp, patch_at(N), N)
             return model.creep_scale * tx, model.creep_scale * ty
 
-        N0, _, _ = wr.normal_forces(load, Mx, jnp.zeros_like(nu_y), gam, rad, arm)
-        N1, _, _ = wr.normal_forces(load, Mx, creep(N0)[1], gam, rad, arm)  # second pass with the creep forces
-        Tx, Ty = creep(N1)
-        N, _, _ = wr.normal_forces(load, Mx, Ty, gam, rad, arm)
+        # the spin is a coordinate: the longitudinal creepage is the slip's own, no free-rolling step
+        _, Tx, Ty, N, _, _ = wr.loaded_creep_forces(creep, nu_x, nu_y, spin, load, Mx, gam, rad, arm,
+                                                    free_rolling_axles=False)
         return fd, Tx, Ty, N, u_x, u_y, ed
 
     return forces

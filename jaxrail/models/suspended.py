@@ -324,28 +324,14 @@ class SuspendedModel(AbstractVehicleModel):
         Fz_s = jnp.sum(F_spring, axis=-1)
         Mx_s = bi * (F_spring[:, 0] - F_spring[:, 1])
 
-        gam = jnp.stack([geo[:, 3], geo[:, 2]], axis=-1)
-        rad = jnp.stack([geo[:, 5], geo[:, 4]], axis=-1)
-        arm = jnp.stack([geo[:, 7], geo[:, 6]], axis=-1)
-        nu_x0, nu_y = wr.creepages(qd[0] + a * qd[2] + ud, psid_i, psi_i, zero_d, rad, arm, gam, phid_i, wd_i,
-                                   frame.contact_half_distance, r0, V)
-        spin = jnp.zeros_like(nu_y)
-        patch_at = wr.creep_patch(frame, self.patch)
+        load = Gi + Fz_s
+        c = wr.contact_forces(law, wr.creep_patch(frame, self.patch), self.creep_scale, geo, load, Mx_s,
+                              qd[0] + a * qd[2] + ud, psid_i, psi_i, zero_d, phid_i, wd_i, frame.contact_half_distance,
+                              r0, V)
+        gam, rad, N, Tx, Ty, FzT, MxT = c["gam"], c["rad"], c["N"], c["Tx"], c["Ty"], c["FzT"], c["MxT"]
+        nu_x, nu_y, FyT, Mz = c["nu_x"], c["nu_y"], c["FyT"], c["Mz"]
 
-        def creep(nx, ny, sp, N):
-            tx, ty = law.forces(nx, ny, sp, patch_at(N), N)
-            return self.creep_scale * tx, self.creep_scale * ty
-
-        load, zero = Gi + Fz_s, jnp.zeros_like(nu_y)
-        N0, _, _ = wr.normal_forces(load, Mx_s, zero, gam, rad, arm)
-        nu_x, _, ty0 = wr.free_rolling(creep, nu_x0, nu_y, spin, N0)
-        N1, _, _ = wr.normal_forces(load, Mx_s, ty0, gam, rad, arm)
-        Tx, Ty = creep(nu_x, nu_y, spin, N1)
-        N, FzT, MxT = wr.normal_forces(load, Mx_s, Ty, gam, rad, arm)
-
-        FyT = -(Ty[:, 0] * jnp.cos(gam[:, 0]) + Ty[:, 1] * jnp.cos(gam[:, 1]))
         F_axle = FyT + FzT * dw_dv + MxT * dphi_dv
-        Mz = arm[:, 0] * Tx[:, 0] - arm[:, 1] * Tx[:, 1]
         Q_frame = -grad_frame + jnp.zeros(5).at[0].set(jnp.sum(F_axle)).at[2].set(jnp.sum(a * F_axle + Mz))
         Qgen = jnp.concatenate([Q_frame, -grad_u + F_axle, -grad_beta + Mz])
 

@@ -16,6 +16,8 @@ centre, positive).
 - :func:`axle_kinematics`: each wheelset's shift relative to the track, its contact geometry and the roll and
   heave that the contact constraint gives it (with their rates);
 - :func:`spring_deflections`: the deflections of the two vertical springs of each axle;
+- :func:`wheel_contacts`: contact angle, rolling radius and arm per wheel from the contact geometry array;
+- :func:`loaded_creep_forces`: creep forces at the normal forces they leave (three normal-force passes);
 - :func:`contact_forces`: creep and normal forces of every wheelset and their generalized forces.
 """
 
@@ -31,7 +33,8 @@ from ..core.checks import as_array
 from ..vehicle import curvature_sum
 
 __all__ = ["SIGN", "creepages", "normal_forces", "free_rolling", "rail_forces", "traction", "nadal_limit",
-           "creep_patch", "axle_kinematics", "spring_deflections", "contact_forces"]
+           "creep_patch", "axle_kinematics", "spring_deflections", "wheel_contacts", "loaded_creep_forces",
+           "contact_forces"]
 
 SIGN = jnp.array([1.0, -1.0])  #: upper sign for the right wheel (column 0), lower for the left (column 1)
 
@@ -41,8 +44,9 @@ def creepages(lateral_rate, yaw_rate, yaw, rail_rate, rad, arm, gam, roll_rate, 
     """Creepages (46,13) of both wheels of each axle, before the free-rolling offset.
 
     Args (per axle unless noted): ``lateral_rate`` ``v_i'`` [m/s] (report sign, to the right); ``yaw_rate``
-    ``psi_i'`` [rad/s]; ``yaw`` ``psi_i`` [rad] (the frame's for rigidly guided wheelsets); ``rail_rate`` ``d_i'`` [m/s] (the rail moving under the wheel);
-    per wheel ``rad``, ``arm``, ``gam``; ``roll_rate`` ``phi_i'`` and ``heave_rate`` ``w_i'`` of the wheelset;
+    ``psi_i'`` [rad/s]; ``yaw`` ``psi_i`` [rad] (the frame's for rigidly guided wheelsets); ``rail_rate``
+    ``d_i'`` [m/s] (the rail moving under the wheel); per wheel ``rad``, ``arm``, ``gam``; ``roll_rate`` ``phi_i'``
+    and ``heave_rate`` ``w_i'`` of the wheelset;
     ``half_distance`` ``b`` [m] (nominal longitudinal arm of the spin creepage ``b psi'/V``), ``rolling_radius``
     ``r0`` [m], ``speed`` ``V`` [m/s].
 
@@ -189,6 +193,36 @@ def spring_deflections(heave, roll, w_i, phi_i, half_track):
     return jnp.stack([base + rr, base - rr], axis=-1)
 
 
+def wheel_contacts(geo):
+    """Contact angle ``gam``, rolling radius ``rad`` and arm ``arm`` (n, 2) per wheel (column 0 right, 1 left) from
+    the contact geometry array (n, 8) of :class:`jaxrail.geometry.AbstractWheelsetGeometry` [rad, m, m]."""
+    return (jnp.stack([geo[:, 3], geo[:, 2]], axis=-1), jnp.stack([geo[:, 5], geo[:, 4]], axis=-1),
+            jnp.stack([geo[:, 7], geo[:, 6]], axis=-1))
+
+
+def loaded_creep_forces(creep, nu_x0, nu_y, spin, load, roll_moment, gam, rad, arm, free_rolling_axles=True):
+    """Creep forces at the normal forces they leave, with the wheelset quasi-static in roll and heave (52,8b).
+
+    ``creep(nu_x, nu_y, spin, N) -> (Tx, Ty)`` (n, 2) [N]; ``nu_x0, nu_y, spin`` (n, 2) the creepages;
+    ``load`` (n,) [N] and ``roll_moment`` (n,) [N m] as :func:`normal_forces`. The normal forces without creep,
+    then (``free_rolling_axles``) the free-rolling longitudinal creepage (:func:`free_rolling`; else ``nu_x0`` is
+    kept, e.g. where the spin is a coordinate), the normal forces with those creep forces, the creep forces at
+    them, and the normal forces again.
+
+    Returns ``(nu_x, Tx, Ty, N, FzT, MxT)``: the longitudinal creepage used, the creep and normal forces (n, 2) and
+    the vertical force and roll moment of the creep forces on the axle (n,).
+    """
+    N0, _, _ = normal_forces(load, roll_moment, jnp.zeros_like(nu_y), gam, rad, arm)
+    if free_rolling_axles:
+        nu_x, _, ty0 = free_rolling(creep, nu_x0, nu_y, spin, N0)
+    else:
+        nu_x, ty0 = nu_x0, creep(nu_x0, nu_y, spin, N0)[1]
+    N1, _, _ = normal_forces(load, roll_moment, ty0, gam, rad, arm)  # second pass with the creep forces
+    Tx, Ty = creep(nu_x, nu_y, spin, N1)
+    N, FzT, MxT = normal_forces(load, roll_moment, Ty, gam, rad, arm)
+    return nu_x, Tx, Ty, N, FzT, MxT
+
+
 def contact_forces(creep_law, patch_at, creep_scale, geo, load, roll_moment, lateral_rate, yaw_rate, yaw, rail_rate,
                    roll_rate, heave_rate, half_distance, rolling_radius, speed, spin_creep=False):
     """Creep and normal forces of each wheelset, with the wheelset quasi-static in roll and heave (52,8b).
@@ -202,9 +236,7 @@ def contact_forces(creep_law, patch_at, creep_scale, geo, load, roll_moment, lat
     (lateral force, vertical force and roll moment of the creep forces on the axle) and ``Mz`` (n,) (their yaw
     moment ``b_1 T_x1 - b_2 T_x2``).
     """
-    gam = jnp.stack([geo[:, 3], geo[:, 2]], axis=-1)
-    rad = jnp.stack([geo[:, 5], geo[:, 4]], axis=-1)
-    arm = jnp.stack([geo[:, 7], geo[:, 6]], axis=-1)
+    gam, rad, arm = wheel_contacts(geo)
     nu_x0, nu_y = creepages(lateral_rate, yaw_rate, yaw, rail_rate, rad, arm, gam, roll_rate, heave_rate,
                             half_distance, rolling_radius, speed)
     spin = (-SIGN * jnp.sin(gam) / rad) if spin_creep else jnp.zeros_like(nu_y)
@@ -213,11 +245,7 @@ def contact_forces(creep_law, patch_at, creep_scale, geo, load, roll_moment, lat
         tx, ty = creep_law.forces(nx, ny, sp, patch_at(N), N)
         return creep_scale * tx, creep_scale * ty
 
-    N0, _, _ = normal_forces(load, roll_moment, jnp.zeros_like(nu_y), gam, rad, arm)
-    nu_x, _, ty0 = free_rolling(creep, nu_x0, nu_y, spin, N0)
-    N1, _, _ = normal_forces(load, roll_moment, ty0, gam, rad, arm)  # second pass with the creep forces
-    Tx, Ty = creep(nu_x, nu_y, spin, N1)
-    N, FzT, MxT = normal_forces(load, roll_moment, Ty, gam, rad, arm)
+    nu_x, Tx, Ty, N, FzT, MxT = loaded_creep_forces(creep, nu_x0, nu_y, spin, load, roll_moment, gam, rad, arm)
     FyT = -(Ty[:, 0] * jnp.cos(gam[:, 0]) + Ty[:, 1] * jnp.cos(gam[:, 1]))
     Mz = arm[:, 0] * Tx[:, 0] - arm[:, 1] * Tx[:, 1]
     return dict(N=N, Tx=Tx, Ty=Ty, nu_x=nu_x, nu_y=nu_y, gam=gam, rad=rad, arm=arm, FyT=FyT, FzT=FzT, MxT=MxT, Mz=Mz)
