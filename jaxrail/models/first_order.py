@@ -301,11 +301,6 @@ class FirstOrderModel(AbstractVehicleModel):
         return -(q[0] + self.vehicle.axle_positions * q[2] - d) - al
 
     # -- forces -------------------------------------------------------------------------------------------------
-    def _patch_at(self, coefficients=None):
-        """``N -> ContactPatch`` of the creep patch (:func:`jaxrail.models.wheel_rail.creep_patch`); ``coefficients``
-        Kalker's ``(C11, C22, C23)`` when precomputed (:meth:`solver_args`)."""
-        return wr.creep_patch(self.vehicle, self.patch, coefficients)
-
     def forces(self, t, state, speed, coefficients=None):
         """Everything the vector field needs at ``(t, state)``; ``speed = (V0, dV/dT)`` [m/s, m/s^2];
         ``coefficients`` Kalker's coefficients of the creep patch (3,) when precomputed (:meth:`solver_args`).
@@ -314,7 +309,7 @@ class FirstOrderModel(AbstractVehicleModel):
         """
         q, qd, d, s, V = self._split(t, state, speed)
         law, geometry = self.creep_law, self.contact_geometry
-        patch_at = self._patch_at(coefficients)
+        patch_at = wr.creep_patch(self.vehicle, self.patch, coefficients)  # N -> ContactPatch
         ddot = (self._track_rate(law, geometry, patch_at, q, qd, d, s, V) if self.flexible_track
                 else jnp.zeros(self.n_axles))
         Qgen, diag = self._generalized(law, geometry, patch_at, q, qd, d, ddot, s, V)
@@ -404,7 +399,7 @@ class FirstOrderModel(AbstractVehicleModel):
     def solver_args(self, speed, acceleration=0.0):
         """``(V0, dV/dT, M^-1, C)``: the inverse mass matrix and Kalker's coefficients ``C`` (3,) of the creep patch
         once per solve, not per evaluation (they depend on the vehicle only)."""
-        coefficients = self._patch_at()(jnp.ones(())).coefficients
+        coefficients = wr.creep_coefficients(self.vehicle, self.patch)
         return as_array(speed), as_array(acceleration), self.inverse_mass_matrix(), coefficients
 
     def vector_field(self, t, state, args):

@@ -439,7 +439,7 @@ class SecondOrderModel(AbstractVehicleModel):
     def solver_args(self, speed, acceleration=0.0):
         """``(V0, dV/dT, C)``: the reference motion and Kalker's coefficients ``C`` (3,) of the creep patch, computed
         once per solve rather than at every evaluation (``(V0, dV/dT)`` alone also works)."""
-        coefficients = self.rigid_model._patch_at()(jnp.ones(())).coefficients
+        coefficients = wr.creep_coefficients(self.vehicle, self.patch)
         return as_array(speed), as_array(acceleration), coefficients
 
     def _at(self, t, y, args):

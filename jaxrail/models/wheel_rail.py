@@ -12,7 +12,8 @@ centre, positive).
 - :func:`rail_forces`: the lateral and vertical forces of the wheels on the rails (51,2b);
 - :func:`traction`: the traction that holds the speed with free-rolling wheelsets (52,10);
 - :func:`nadal_limit`: Nadal's derailment limit of ``Y/Q``;
-- :func:`creep_patch`: the creep patch ``N -> ContactPatch`` of a vehicle's centred contact;
+- :func:`creep_coefficients`, :func:`creep_patch`: Kalker's coefficients and the creep patch ``N -> ContactPatch``
+  of a vehicle's centred contact;
 - :func:`axle_kinematics`: each wheelset's shift relative to the track, its contact geometry and the roll and
   heave that the contact constraint gives it (with their rates);
 - :func:`spring_deflections`: the deflections of the two vertical springs of each axle;
@@ -33,8 +34,8 @@ from ..core.checks import as_array
 from ..vehicle import curvature_sum
 
 __all__ = ["SIGN", "creepages", "normal_forces", "free_rolling", "rail_forces", "traction", "nadal_limit",
-           "creep_patch", "axle_kinematics", "spring_deflections", "wheel_contacts", "loaded_creep_forces",
-           "contact_forces"]
+           "creep_coefficients", "creep_patch", "axle_kinematics", "spring_deflections", "wheel_contacts",
+           "loaded_creep_forces", "contact_forces"]
 
 SIGN = jnp.array([1.0, -1.0])  #: upper sign for the right wheel (column 0), lower for the left (column 1)
 
@@ -128,6 +129,28 @@ def nadal_limit(flange_angle=70.0 * math.pi / 180, mu=0.36):
     return (t - mu) / (1 + mu * t)
 
 
+def _centred_hertz(vehicle):
+    """``(N0, HertzContact)``: the centred wheel's normal force at the first axle's static load, ``Q_1 / cos
+    gamma0`` [N], and its Hertz contact."""
+    N0 = vehicle.wheel_loads[0] / jnp.cos(vehicle.gamma0)
+    return N0, hertz_contact(N0, 1 / vehicle.rolling_radius, -1 / vehicle.rho0_wheel, 1 / vehicle.rho0,
+                             vehicle.young_modulus, vehicle.poisson)
+
+
+def _kalker(hc, nu):
+    """Kalker's ``(C11, C22, C23)`` (3,) of a circular patch (``hc`` None) or of the ellipse of ``hc``."""
+    return jnp.stack(kalker_coefficients(jnp.ones(()) if hc is None else hc.patch.a / hc.patch.b, nu))
+
+
+def creep_coefficients(vehicle, patch: str = "circular"):
+    """Kalker's coefficients ``(C11, C22, C23)`` (3,) of the creep patch of :func:`creep_patch` (dimensionless).
+
+    They depend on the patch's shape and Poisson's ratio only, so they hold at every load: the models'
+    ``solver_args`` compute them once per solve and pass them to :func:`creep_patch`.
+    """
+    return _kalker(None if patch == "circular" else _centred_hertz(vehicle)[1], vehicle.poisson)
+
+
 def creep_patch(vehicle, patch: str = "circular", coefficients=None):
     """``N -> ContactPatch``: the creep patch of the vehicle's centred contact at normal force ``N`` [N].
 
@@ -137,22 +160,20 @@ def creep_patch(vehicle, patch: str = "circular", coefficients=None):
     :func:`jaxrail.dimensionless`) or ``"hertz"`` (the Hertz ellipse of the centred contact at the first axle's
     static load, both axes scaled as ``N^{1/3}``). Both keep their shape at every load, so Kalker's
     coefficients are computed once here, not at every creep-law call. ``coefficients``: those ``(C11, C22, C23)``
-    (3,) when already computed (``creep_patch(vehicle, patch)(N).coefficients``, e.g. once per solve), else
-    ``None``.
+    (3,) when already computed (:func:`creep_coefficients`, e.g. once per solve), else ``None``.
     """
     E, nu = vehicle.young_modulus, vehicle.poisson
     G = E / (2 * (1 + nu))
     if patch == "circular":
-        coeffs = jnp.stack(kalker_coefficients(jnp.ones(()), nu)) if coefficients is None else coefficients
+        coeffs = _kalker(None, nu) if coefficients is None else coefficients
 
         def at(N):
             a = circular_patch_radius(N, curvature_sum(vehicle), E, nu)
             return ContactPatch(a=a, b=a, shear_modulus=G, poisson=nu * jnp.ones_like(a), coefficients=coeffs)
 
         return at
-    N0 = vehicle.wheel_loads[0] / jnp.cos(vehicle.gamma0)
-    hc = hertz_contact(N0, 1 / vehicle.rolling_radius, -1 / vehicle.rho0_wheel, 1 / vehicle.rho0, E, nu)
-    coeffs = jnp.stack(kalker_coefficients(hc.patch.a / hc.patch.b, nu)) if coefficients is None else coefficients
+    N0, hc = _centred_hertz(vehicle)
+    coeffs = _kalker(hc, nu) if coefficients is None else coefficients
 
     def at(N):
         f = jnp.where(N > 0, (jnp.where(N > 0, N, 1.0) / N0) ** (1 / 3), 0.0)
