@@ -59,17 +59,6 @@ class AbstractWheelsetGeometry(eqx.Module):
         return g0, g1[:2], g2[:2]
 
 
-def _solve2(A, r):
-    """``A^-1 r`` for a 2x2 ``A`` by Cramer's rule (elementwise: vectorizes under vmap, unlike a batched LU)."""
-    det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
-    return jnp.stack([A[1, 1] * r[0] - A[0, 1] * r[1], A[0, 0] * r[1] - A[1, 0] * r[0]]) / det
-
-
-def _rot(theta, p):
-    c, s = jnp.cos(theta), jnp.sin(theta)
-    return jnp.stack([c * p[0] - s * p[1], s * p[0] + c * p[1]])
-
-
 class CircularGeometry(AbstractWheelsetGeometry):
     """Closed-form geometry of a hollow circular tread (radius ``rho0*``) on a circular rail head (``rho0``).
 
@@ -78,9 +67,11 @@ class CircularGeometry(AbstractWheelsetGeometry):
     is the circle of radius ``rho0*`` whose centre is fixed to the wheelset, each rail head the circle of radius
     ``rho0`` fixed to the track; internal contact means ``|W_j - R_j| = rho0* - rho0`` for both sides (two circles
     touching from inside, (331,13a) with (331,14b-c)). For a shift ``y`` the axle rise ``z`` and roll ``theta``
-    solve these two equations (Newton from the linearized solution (54,11), 5 steps: quadratic convergence to
-    ``1e-16`` m for ``|y| < 20`` mm); the contact point lies on the line of centres. Exact for all ``y`` where the
-    contact stays on the arcs (no flange: combine with the flange spring of :class:`FirstOrderModel`).
+    solve these two equations (Newton from the linearized solution (54,11), 4 steps: quadratic convergence to
+    ``1e-16`` m for ``|y| <= 40`` mm at ``gamma0 <= 0.2``); the contact point lies on the line of centres. Exact for
+    all ``y`` where the contact stays on the arcs (no flange: combine with the flange spring of
+    :class:`FirstOrderModel`). Its derivatives are the implicit ones of the contact conditions (exact to round-off,
+    in ``y`` and the parameters, of any order).
 
     Validity: ``0 <= gamma0 < pi/2``, ``rho0* > rho0``, finite ``rho0*`` (a cone has no closed form here: use
     profiles and :class:`TabulatedGeometry`).
@@ -107,52 +98,12 @@ class CircularGeometry(AbstractWheelsetGeometry):
         return cls(gamma0=veh.gamma0, rho0=veh.rho0, rho0_wheel=veh.rho0_wheel, b=veh.contact_half_distance,
                    r=veh.rolling_radius)
 
-    def _parts(self):
-        s0, c0 = jnp.sin(self.gamma0), jnp.cos(self.gamma0)
-        R, Rs, b, r = self.rho0, self.rho0_wheel, self.b, self.r
-        oL = jnp.stack([b + Rs * s0, -Rs * c0 - r])  # left tread centre from the axle centre (wheelset frame)
-        oR = jnp.stack([-(b + Rs * s0), -Rs * c0 - r])
-        RL = jnp.stack([b + R * s0, -R * c0])  # rail head centres (track frame, Z up)
-        RR = jnp.stack([-(b + R * s0), -R * c0])
-        return oL, oR, RL, RR
-
     def __call__(self, y):
         y = jnp.asarray(y, dtype=float)
-        oL, oR, RL, RR = self._parts()
-        d2 = (self.rho0_wheel - self.rho0) ** 2
-        tg = jnp.tan(self.gamma0)
+        z, th = _contact_solution(self, y)
+        return self._lean_outputs(z, th, y, self._sides(z, th, y))
 
-        def newton(_, x):
-            z, th = x[0], x[1]
-            c, sn = jnp.cos(th), jnp.sin(th)
-            O = jnp.stack([y, self.r + z])
-            rows, res = [], []
-            for o, Rc in ((oL, RL), (oR, RR)):
-                D = O + jnp.stack([c * o[0] - sn * o[1], sn * o[0] + c * o[1]]) - Rc
-                dW = jnp.stack([-sn * o[0] - c * o[1], c * o[0] - sn * o[1]])  # d(rotated offset)/d theta
-                res.append(jnp.sum(D**2) - d2)
-                rows.append(jnp.stack([2 * D[1], 2 * jnp.dot(D, dW)]))
-            return x - _solve2(jnp.stack(rows), jnp.stack(res))
-
-        x = jnp.stack([jnp.zeros_like(y), tg * y / (self.b - self.r * tg)])
-        x = jax.lax.fori_loop(0, 5, newton, x)
-        z, th = x
-        O = jnp.stack([y, self.r + z])
-        dax = jnp.stack([jnp.cos(th), jnp.sin(th)])
-        out = []
-        for o, Rc, side in ((oL, RL, 1.0), (oR, RR, -1.0)):
-            W = O + _rot(th, o)
-            e = (Rc - W) / (self.rho0_wheel - self.rho0)
-            P = W + self.rho0_wheel * e
-            gam = jnp.arctan2(-side * e[0], e[1])
-            rel = P - O
-            rad = rel[0] * dax[1] - rel[1] * dax[0]
-            arm = side * jnp.dot(rel, dax)
-            out.append((gam, rad, arm))
-        (gL, rL, aL), (gR, rR, aR) = out
-        return jnp.stack([z, th, gL, gR, rL, rR, aL, aR])
-
-    # -- the same contact in scalar form, for the implicit derivatives of constraint_jet ----------------------
+    # -- the contact conditions in scalar form ---------------------------------------------------------------------
     def _sides(self, z, th, y):
         """Per side (left, right): ``(D0, D1, rot0, rot1)``, the tread centre minus the rail head centre ``D`` and
         the rotated tread-centre offset ``rot`` (its ``theta``-derivative is ``(-rot1, rot0)``), scalars."""
@@ -176,7 +127,7 @@ class CircularGeometry(AbstractWheelsetGeometry):
         return z - (br * fl - bl * fr) / det, th - (al * fr - ar * fl) / det, sides
 
     def _lean_outputs(self, z, th, y, sides):
-        """The geometry array at the contact solution (as :meth:`__call__`)."""
+        """The geometry array at the contact solution ``(z, theta)`` (as :meth:`__call__`)."""
         Rs, k = self.rho0_wheel, 1.0 / (self.rho0_wheel - self.rho0)
         c, sn = jnp.cos(th), jnp.sin(th)
         out = []
@@ -191,19 +142,13 @@ class CircularGeometry(AbstractWheelsetGeometry):
         """The geometry at ``y`` and the first two ``y``-derivatives of ``(z, theta)``, by implicit differentiation of
         the contact conditions ``F(x, y) = 0`` (no differentiation through the Newton iterations).
 
-        The solution is iterated without derivatives, then one differentiable Newton step from it carries the exact
-        first derivatives in ``y`` and the parameters (the step's derivative in its starting point vanishes at the
-        root). With ``D_j = O + rot(theta) o_j - R_j``: ``x' = -F_x^-1 F_y`` (``F_y = 2 D_jy``) and
-        ``x'' = -F_x^-1 F''`` with ``F_j'' = 2 (|D_j'|^2 + D_j . D_j'')`` along ``(x + e x', y + e)``:
-        ``D_j' = (1, z') + theta' (-rot1, rot0)``, ``D_j'' = -theta'^2 rot_j``. The first derivatives of the result
-        (in ``y`` and the parameters) are exact; higher ones carry the error of one Newton step from the root.
+        The contact solution carries its implicit derivatives (in ``y`` and the parameters, of any order). With
+        ``D_j = O + rot(theta) o_j - R_j``: ``x' = -F_x^-1 F_y`` (``F_y = 2 D_jy``) and ``x'' = -F_x^-1 F''`` with
+        ``F_j'' = 2 (|D_j'|^2 + D_j . D_j'')`` along ``(x + e x', y + e)``: ``D_j' = (1, z') + theta' (-rot1, rot0)``,
+        ``D_j'' = -theta'^2 rot_j``. The results and their derivatives are exact to round-off.
         """
         y = jnp.asarray(y, dtype=float)
-        frozen, y_c = jax.lax.stop_gradient(self), jax.lax.stop_gradient(y)
-        tg = jnp.tan(frozen.gamma0)
-        x = (jnp.zeros_like(y_c), tg * y_c / (frozen.b - frozen.r * tg))
-        z, th = jax.lax.fori_loop(0, 6, lambda _, xx: frozen._lean_step(xx[0], xx[1], y_c)[:2], x)
-        z, th, _ = self._lean_step(z, th, y)
+        z, th = _contact_solution(self, y)
         sides = self._sides(z, th, y)
         (al, bl, fl), (ar, br, fr) = [(2 * D1, 2 * (D1 * r0 - D0 * r1), 2 * D0) for D0, D1, r0, r1 in sides]
         det = al * br - bl * ar
@@ -216,6 +161,38 @@ class CircularGeometry(AbstractWheelsetGeometry):
 
     def central(self):
         return self(jnp.zeros(()))
+
+
+_NEWTON_STEPS = 4  #: Newton steps of the circular contact from the linearized solution (converged to 1e-16 m)
+
+
+@jax.custom_jvp
+def _contact_solution(geometry, y):
+    """Axle rise ``z`` [m] and roll ``theta`` [rad] of a :class:`CircularGeometry` at the shift ``y``: Newton on the
+    contact conditions ``F(z, theta; y, p) = |D_j|^2 - (rho0* - rho0)^2 = 0`` from the linearized solution (54,11).
+
+    Its derivatives (any order, in ``y`` and the parameters ``p``) are the implicit ones, ``dx = -F_x^-1 (F_y dy +
+    F_p dp)`` at the solution: the Newton iterations are never differentiated, which keeps the traced program small
+    inside a vector field that the solvers differentiate again.
+    """
+    tg = jnp.tan(geometry.gamma0)
+    x = (jnp.zeros_like(y), tg * y / (geometry.b - geometry.r * tg))
+    return jax.lax.fori_loop(0, _NEWTON_STEPS, lambda _, xx: geometry._lean_step(xx[0], xx[1], y)[:2], x)
+
+
+@_contact_solution.defjvp
+def _contact_solution_jvp(primals, tangents):
+    geometry, y = primals
+    z, th = _contact_solution(geometry, y)
+    d2 = lambda g: (g.rho0_wheel - g.rho0) ** 2  # noqa: E731
+
+    def residual(g, yy):
+        return tuple(D0 * D0 + D1 * D1 - d2(g) for D0, D1, _, _ in g._sides(z, th, yy))
+
+    (fl, fr), (dfl, dfr) = jax.jvp(residual, primals, tangents)
+    (al, bl), (ar, br) = [(2 * D1, 2 * (D1 * r0 - D0 * r1)) for D0, D1, r0, r1 in geometry._sides(z, th, y)]
+    det = al * br - bl * ar
+    return (z, th), (-(br * dfl - bl * dfr) / det, -(al * dfr - ar * dfl) / det)
 
 
 class TabulatedGeometry(AbstractWheelsetGeometry):
