@@ -34,6 +34,7 @@ from .hertz import circular_patch_radius
 
 __all__ = [
     "kalker_coefficients",
+    "circular_kalker_coefficients",
     "circular_creep_coefficient",
     "kalker_table",
     "creep_coefficients",
@@ -161,6 +162,21 @@ def _kalker_core(a_over_b, nu, blend):
     return tuple(jnp.where(le, x, y) for x, y in zip(c_le, c_gt))
 
 
+def circular_kalker_coefficients(nu):
+    """Kalker's ``C11, C22, C23`` of a circular contact (``a = b``) at Poisson's ratio ``nu`` (report 46,22).
+
+    The same values as :func:`kalker_coefficients` ``(1.0, nu)`` (the table's row ``g = 1``, quadratic Lagrange
+    interpolation of ``1/C`` in ``ν``), computed without the interpolation in ``g``: a far smaller program inside a
+    traced model. ``0 <= ν <= 0.5`` (not checked here: callers validate the vehicle).
+
+    Example:
+        >>> C11, C22, C23 = jr.contact.circular_kalker_coefficients(0.25)   # 4.12, 3.67, 1.47
+    """
+    nu = as_float(nu)
+    row = _TABLE[0, -1]  # a <= b, g = 1: (3 nu, 3 coef)
+    return tuple(_lagrange_inv(nu, row[:, i]) ** -1 for i in range(3))
+
+
 def circular_creep_coefficient(normal_force, curvature_sum, young_modulus, poisson):
     """Creep coefficient ``κ = T / (N ν) = G a² C11(1, ν) / N`` of a circular Hertz contact (report 46,21).
 
@@ -197,7 +213,7 @@ def _circular_core(n_, s_, e_, p_):
     n_safe = jnp.where(ok, n_, 1.0)
     g_mod = jnp.where(ok, e_, 1.0) / (2.0 * (1.0 + p_))
     a = circular_patch_radius(n_, s_, e_, p_)
-    c11 = _kalker_core(jnp.ones_like(p_), clamp(p_, 0.0, 0.5), True)[0]
+    c11 = circular_kalker_coefficients(clamp(p_, 0.0, 0.5))[0]
     kappa = g_mod * a * a * c11 / n_safe
     return jnp.where(ok, kappa, 0.0)
 

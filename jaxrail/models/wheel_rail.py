@@ -28,9 +28,11 @@ import math
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
-from ..contact import ContactPatch, circular_patch_radius, hertz_contact, kalker_coefficients
-from ..core.checks import as_array
+from ..contact import (ContactPatch, circular_kalker_coefficients, circular_patch_radius, hertz_contact,
+                       kalker_coefficients)
+from ..core.checks import as_array, is_concrete
 from ..vehicle import curvature_sum
 
 __all__ = ["SIGN", "creepages", "normal_forces", "free_rolling", "rail_forces", "traction", "nadal_limit",
@@ -124,6 +126,9 @@ def nadal_limit(flange_angle=70.0 * math.pi / 180, mu=0.36):
     The defaults (70 deg, 0.36) give 1.20. Acceptance tests use a fixed quotient instead (0.8 in EN 14363), which
     :func:`jaxrail.simulate` takes as ``yq_limit=0.8``. Example: ``nadal_limit()`` (1.20).
     """
+    if is_concrete(flange_angle, mu):  # NumPy: no compiled program for a constant of the inputs
+        t, m = np.tan(np.asarray(flange_angle, dtype=float)), np.asarray(mu, dtype=float)
+        return as_array((t - m) / (1 + m * t))
     t = jnp.tan(as_array(flange_angle))
     mu = as_array(mu)
     return (t - mu) / (1 + mu * t)
@@ -139,7 +144,9 @@ def _centred_hertz(vehicle):
 
 def _kalker(hc, nu):
     """Kalker's ``(C11, C22, C23)`` (3,) of a circular patch (``hc`` None) or of the ellipse of ``hc``."""
-    return jnp.stack(kalker_coefficients(jnp.ones(()) if hc is None else hc.patch.a / hc.patch.b, nu))
+    if hc is None:
+        return jnp.stack(circular_kalker_coefficients(nu))
+    return jnp.stack(kalker_coefficients(hc.patch.a / hc.patch.b, nu))
 
 
 def creep_coefficients(vehicle, patch: str = "circular"):
