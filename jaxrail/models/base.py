@@ -33,7 +33,7 @@ import jax.numpy as jnp
 from ..core._custom_types import Array, ArrayLike
 from ..core.checks import as_array
 
-__all__ = ["AbstractVehicleModel", "Diagnostics"]
+__all__ = ["AbstractVehicleModel", "Diagnostics", "within_rails"]
 
 
 class Diagnostics(eqx.Module):
@@ -136,9 +136,15 @@ class AbstractVehicleModel(eqx.Module):
 
         Pure (vmappable); :func:`jaxrail.simulate` and :func:`jaxrail.ensemble` refuse a start that is not.
         """
-        args = self.solver_args(1.0, 0.0)
-        shifts = self.lateral_shifts(jnp.zeros(()), jnp.where(jnp.isfinite(y), y, 0.0), args)
-        return jnp.all(jnp.isfinite(y)) & jnp.all(jnp.abs(shifts) < self.flange_clearance + 0.010)
+        return within_rails(self, y, self.solver_args(1.0, 0.0))
 
     def check(self) -> None:
         """Raise ``ValueError`` for physically impossible parameters (concrete values; a no-op when traced)."""
+
+
+def within_rails(model: AbstractVehicleModel, y, args) -> Array:
+    """Whether the state ``y`` is finite with every wheelset within 10 mm beyond the flange clearance, its shifts
+    taken by ``model.lateral_shifts`` at ``T = 0`` with ``args`` (e.g. ``(V0, a)`` where a model's shifts need
+    no more of its :meth:`~AbstractVehicleModel.solver_args`). Pure (vmappable)."""
+    shifts = model.lateral_shifts(jnp.zeros(()), jnp.where(jnp.isfinite(y), y, 0.0), args)
+    return jnp.all(jnp.isfinite(y)) & jnp.all(jnp.abs(shifts) < model.flange_clearance + 0.010)

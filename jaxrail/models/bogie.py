@@ -59,7 +59,7 @@ from ..core._custom_types import Array
 from ..core.checks import as_array, require
 from ..vehicle import GRAVITY
 from . import wheel_rail as wr
-from .base import Diagnostics
+from .base import Diagnostics, within_rails
 
 __all__ = ["state_names", "mass_diagonal", "potential", "forces", "vector_field", "initial_state", "TAU_NO_DAMPER"]
 
@@ -260,9 +260,7 @@ def is_possible_state(model, state) -> Array:
     veh = model.vehicle
     nb, n = layout(veh)
     yaws = jnp.concatenate([state[2:3], state[3 + nb:3 + 2 * nb], state[3 + 2 * nb + n:n_coordinates(veh)]])
-    shifts = lateral_shifts(model, jnp.zeros(()), jnp.where(jnp.isfinite(state), state, 0.0), (1.0, 0.0))
-    return (jnp.all(jnp.isfinite(state)) & jnp.all(jnp.abs(shifts) < model.flange_clearance + 0.010)
-            & jnp.all(jnp.abs(yaws) < 0.05))
+    return within_rails(model, state, (jnp.ones(()), jnp.zeros(()))) & jnp.all(jnp.abs(yaws) < 0.05)
 
 
 def check(model) -> None:

@@ -91,7 +91,7 @@ from ..geometry.wheelset import AbstractWheelsetGeometry, CircularGeometry
 from ..vehicle import GRAVITY, Vehicle, frame_inertias
 from . import wheel_rail as wr
 from .wheel_rail import nadal_limit
-from .base import AbstractVehicleModel, Diagnostics
+from .base import AbstractVehicleModel, Diagnostics, within_rails
 
 __all__ = ["FirstOrderModel", "Diagnostics", "nadal_limit", "frame_potential", "frame_deflections"]
 
@@ -446,7 +446,8 @@ class FirstOrderModel(AbstractVehicleModel):
 
     def is_possible_state(self, state) -> Array:
         """Finite, wheelsets within 10 mm beyond the flange clearance, and frame yaw below 0.05 rad."""
-        return super().is_possible_state(state) & (jnp.abs(state[2]) < 0.05)
+        speed = (jnp.ones(()), jnp.zeros(()))  # the shifts need no more of solver_args
+        return within_rails(self, state, speed) & (jnp.abs(state[2]) < 0.05)
 
     def check(self) -> None:
         """Raise ``ValueError`` for physically impossible parameters (every element of a batched model)."""
