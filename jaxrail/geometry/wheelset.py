@@ -14,6 +14,7 @@ import abc
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+from jax.custom_derivatives import SymbolicZero
 
 from ..core.checks import as_array, require
 from ..core._custom_types import Array
@@ -42,6 +43,18 @@ class AbstractWheelsetGeometry(eqx.Module):
     def central(self) -> Array:
         """The same array at ``y = 0``."""
         raise NotImplementedError
+
+    def value_and_slope(self, y: Array) -> tuple[Array, Array]:
+        """The geometry array (8,) at the scalar shift ``y`` and the ``y``-derivative (2,) of its constraint entries,
+        the axle rise and roll ``[height, roll]`` [m/m, rad/m] (what the vehicle models chain their forces through).
+
+        Differentiable in ``y`` and the geometry's parameters. This default differentiates :meth:`__call__`;
+        :class:`CircularGeometry` overrides it with the implicit derivative of its contact solution.
+
+        Example: ``g, slope = geometry.value_and_slope(jnp.asarray(0.003))`` (``slope[1]`` the roll slope [rad/m]).
+        """
+        g, dg = jax.jvp(self, (y,), (jnp.ones_like(y),))
+        return g, dg[:2]
 
     def constraint_jet(self, y: Array) -> tuple[Array, Array, Array]:
         """The geometry array (8,) at the scalar shift ``y`` with the first two ``y``-derivatives (2,) each of its
@@ -138,6 +151,21 @@ class CircularGeometry(AbstractWheelsetGeometry):
         (gL, rL, aL), (gR, rR, aR) = out
         return jnp.stack([z, th, gL, gR, rL, rR, aL, aR])
 
+    def _slope(self, sides):
+        """``(z', theta', solve)``: the implicit ``y``-derivative ``x' = -F_x^-1 F_y`` of the contact solution
+        (``F_y = 2 D_j0``) and the solver of its 2x2 system ``F_x``, at the ``sides`` of the solution."""
+        (al, bl, fl), (ar, br, fr) = [(2 * D1, 2 * (D1 * r0 - D0 * r1), 2 * D0) for D0, D1, r0, r1 in sides]
+        det = al * br - bl * ar
+        solve = lambda u, v: ((br * u - bl * v) / det, (al * v - ar * u) / det)  # noqa: E731
+        return (*solve(-fl, -fr), solve)
+
+    def value_and_slope(self, y):
+        y = jnp.asarray(y, dtype=float)
+        z, th = _contact_solution(self, y)
+        sides = self._sides(z, th, y)
+        z1, th1, _ = self._slope(sides)
+        return self._lean_outputs(z, th, y, sides), jnp.stack([z1, th1])
+
     def constraint_jet(self, y):
         """The geometry at ``y`` and the first two ``y``-derivatives of ``(z, theta)``, by implicit differentiation of
         the contact conditions ``F(x, y) = 0`` (no differentiation through the Newton iterations).
@@ -150,10 +178,7 @@ class CircularGeometry(AbstractWheelsetGeometry):
         y = jnp.asarray(y, dtype=float)
         z, th = _contact_solution(self, y)
         sides = self._sides(z, th, y)
-        (al, bl, fl), (ar, br, fr) = [(2 * D1, 2 * (D1 * r0 - D0 * r1), 2 * D0) for D0, D1, r0, r1 in sides]
-        det = al * br - bl * ar
-        solve = lambda u, v: ((br * u - bl * v) / det, (al * v - ar * u) / det)  # noqa: E731
-        z1, th1 = solve(-fl, -fr)
+        z1, th1, solve = self._slope(sides)
         curv = [-2 * ((1.0 - th1 * r1) ** 2 + (z1 + th1 * r0) ** 2 - th1**2 * (D0 * r0 + D1 * r1))
                 for D0, D1, r0, r1 in sides]
         z2, th2 = solve(*curv)
@@ -180,19 +205,26 @@ def _contact_solution(geometry, y):
     return jax.lax.fori_loop(0, _NEWTON_STEPS, lambda _, xx: geometry._lean_step(xx[0], xx[1], y)[:2], x)
 
 
-@_contact_solution.defjvp
 def _contact_solution_jvp(primals, tangents):
+    """``dx = -F_x^-1 (F_y dy + F_p dp)``: ``F_y = 2 D_j0`` in closed form, ``F_p dp`` by ``jax.jvp`` only where a
+    parameter has a tangent (symbolic zeros: a plain ``d/dy`` traces no parameter derivatives)."""
     geometry, y = primals
+    dgeometry, dy = tangents
     z, th = _contact_solution(geometry, y)
-    d2 = lambda g: (g.rho0_wheel - g.rho0) ** 2  # noqa: E731
+    sides = geometry._sides(z, th, y)
+    zero = lambda t: isinstance(t, SymbolicZero)  # noqa: E731
+    dF = [jnp.zeros_like(z), jnp.zeros_like(z)] if zero(dy) else [2 * D0 * dy for D0, *_ in sides]
+    if not all(zero(t) for t in jax.tree_util.tree_leaves(dgeometry, is_leaf=zero)):
+        dg = jax.tree_util.tree_map(lambda t, p: jnp.zeros_like(p) if zero(t) else t, dgeometry, geometry,
+                                    is_leaf=zero)
+        d2 = lambda g: (g.rho0_wheel - g.rho0) ** 2  # noqa: E731
+        residual = lambda g: [D0 * D0 + D1 * D1 - d2(g) for D0, D1, _, _ in g._sides(z, th, y)]  # noqa: E731
+        dF = [a + b for a, b in zip(dF, jax.jvp(residual, (geometry,), (dg,))[1])]
+    dz, dth = geometry._slope(sides)[2](-dF[0], -dF[1])
+    return (z, th), (dz, dth)
 
-    def residual(g, yy):
-        return tuple(D0 * D0 + D1 * D1 - d2(g) for D0, D1, _, _ in g._sides(z, th, yy))
 
-    (fl, fr), (dfl, dfr) = jax.jvp(residual, primals, tangents)
-    (al, bl), (ar, br) = [(2 * D1, 2 * (D1 * r0 - D0 * r1)) for D0, D1, r0, r1 in geometry._sides(z, th, y)]
-    det = al * br - bl * ar
-    return (z, th), (-(br * dfl - bl * dfr) / det, -(al * dfr - ar * dfl) / det)
+_contact_solution.defjvp(_contact_solution_jvp, symbolic_zeros=True)
 
 
 class TabulatedGeometry(AbstractWheelsetGeometry):

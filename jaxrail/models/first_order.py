@@ -248,24 +248,16 @@ class FirstOrderModel(AbstractVehicleModel):
 
     # -- kinematics ---------------------------------------------------------------------------------------------
     def _axles(self, geometry, q, d, s, qd=None, ddot=None, V=None):
-        """Per-axle shift ``y_i`` (geometry sign), geometry array and its ``y``-slope, ``w_i``, ``phi_i`` and rates.
+        """Per-axle shift ``y_i`` (geometry sign), geometry array and the slope of its height and roll, ``w_i``,
+        ``phi_i`` and rates (:func:`jaxrail.models.wheel_rail.axle_kinematics`; rates zero when ``qd`` is None).
 
-        Returns ``(y, geo, dgeo, w_i, phi_i, yd, wd_i, phid_i)`` (rates zero when ``qd`` is None).
+        Returns ``(y, geo, dgeo, w_i, phi_i, yd, wd_i, phid_i)``.
         """
         a = self.vehicle.axle_positions
-        v, phi, psi, w, chi = q
-        (al, lev, cl), (dal, dlev, dcl) = jax.jvp(self.track, (s + a,), (jnp.ones_like(a),))
-        y = -(v + a * psi - d) - al
-        geo, dgeo = jax.vmap(lambda yy: jax.jvp(geometry, (yy,), (jnp.ones_like(yy),)))(y)  # (n, 8) each
-        w_i = -geo[:, 0] + lev
-        phi_i = geo[:, 1] + cl
+        lateral = q[0] + a * q[2] - d
         if qd is None:
-            z = jnp.zeros_like(y)
-            return y, geo, dgeo, w_i, phi_i, z, z, z
-        yd = -(qd[0] + a * qd[2] - ddot) - dal * V
-        wd_i = -dgeo[:, 0] * yd + dlev * V
-        phid_i = dgeo[:, 1] * yd + dcl * V
-        return y, geo, dgeo, w_i, phi_i, yd, wd_i, phid_i
+            return wr.axle_kinematics(geometry, self.track, s, a, lateral, jnp.zeros_like(lateral), jnp.zeros(()))
+        return wr.axle_kinematics(geometry, self.track, s, a, lateral, qd[0] + a * qd[2] - ddot, V)
 
     def _deflections_from(self, q, w_i, phi_i):
         """Spring deflections ``e_ij`` (n, 2), column 0 the right spring (upper sign), 1 the left."""

@@ -259,14 +259,11 @@ class SuspendedModel(AbstractVehicleModel):
         return -(Q[0] + a * Q[2] + Q[5:5 + self.n_axles]) - al
 
     def _axles(self, geometry, Q, Qd, s, V):
-        """Per wheelset: shift ``y_i``, geometry and its slope, ``w_i``, ``phi_i`` and their rates."""
+        """Per wheelset: shift ``y_i``, geometry and its height and roll slopes, ``w_i``, ``phi_i`` and their rates
+        (:func:`jaxrail.models.wheel_rail.axle_kinematics`)."""
         a, n = self.vehicle.frame.axle_positions, self.n_axles
-        (al, lev, cl), (dal, dlev, dcl) = jax.jvp(self.track, (s + a,), (jnp.ones_like(a),))
-        y = -(Q[0] + a * Q[2] + Q[5:5 + n]) - al
-        geo, dgeo = jax.vmap(lambda yy: jax.jvp(geometry, (yy,), (jnp.ones_like(yy),)))(y)
-        yd = -(Qd[0] + a * Qd[2] + Qd[5:5 + n]) - dal * V
-        w_i, phi_i = -geo[:, 0] + lev, geo[:, 1] + cl
-        return y, geo, dgeo, w_i, phi_i, yd, -dgeo[:, 0] * yd + dlev * V, dgeo[:, 1] * yd + dcl * V
+        return wr.axle_kinematics(geometry, self.track, s, a, Q[0] + a * Q[2] + Q[5:5 + n],
+                                  Qd[0] + a * Qd[2] + Qd[5:5 + n], V)
 
     def _primary_potential(self, Q):
         sv, n = self.vehicle, self.n_axles

@@ -199,12 +199,14 @@ def axle_kinematics(geometry, track, s, positions, lateral, lateral_rate, speed)
     cross_level)``; ``geometry(y) -> (8,)`` the wheelset geometry (:mod:`jaxrail.geometry`).
 
     Returns ``(y, geo, dgeo, w_i, phi_i, yd, wd_i, phid_i)``: the shift ``y_i = -v_i - alignment`` (geometry sign,
-    positive left), the geometry and its slope ``d/dy`` (n, 8), the wheelset heave ``w_i = -height(y_i) + level``
-    and roll ``phi_i = roll(y_i) + cross_level`` (z down, right side down), and the rates of ``y, w, phi``.
+    positive left), the geometry (n, 8) and the slope ``d/dy`` of its height and roll (n, 2)
+    (:meth:`jaxrail.geometry.AbstractWheelsetGeometry.value_and_slope`), the wheelset heave
+    ``w_i = -height(y_i) + level`` and roll ``phi_i = roll(y_i) + cross_level`` (z down, right side down), and the
+    rates of ``y, w, phi``.
     """
     (al, lev, cl), (dal, dlev, dcl) = jax.jvp(track, (s + positions,), (jnp.ones_like(positions),))
     y = -lateral - al
-    geo, dgeo = jax.vmap(lambda yy: jax.jvp(geometry, (yy,), (jnp.ones_like(yy),)))(y)  # (n, 8) each
+    geo, dgeo = jax.vmap(geometry.value_and_slope)(y)  # (n, 8), (n, 2)
     w_i = -geo[:, 0] + lev
     phi_i = geo[:, 1] + cl
     yd = -lateral_rate - dal * speed
