@@ -27,7 +27,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..core.checks import as_array, is_concrete, require
+from ..core.checks import as_array, host, is_concrete, require
 from ..core._custom_types import Array, ArrayLike
 from ..core.results import RESULT, result_name
 from ..models.base import AbstractVehicleModel
@@ -270,7 +270,7 @@ def _common_checks(model, t1, n_save, tail, derail_limit, deceleration):
     if not (0 < tail <= 1):
         raise ValueError("simulate: tail must be in (0, 1].")
     # an array, not a float: the model may be traced (e.g. inside jr.sweep over model parameters)
-    dl = jnp.max(model.flange_clearance) + 0.010 if derail_limit is None else as_array(derail_limit)
+    dl = host(model.flange_clearance).max() + 0.010 if derail_limit is None else host(as_array(derail_limit))
     require(dl > 0, "simulate: derail_limit must be > 0 [m].")
     if deceleration < 0:
         raise ValueError("simulate: deceleration must be >= 0 [m/s^2] (a speed ramp-down).")
@@ -326,8 +326,9 @@ def simulate(model: AbstractVehicleModel, speed: ArrayLike, t1: ArrayLike, y0_la
     """
     t1, dl = _common_checks(model, t1, n_save, tail, derail_limit, deceleration)
     V0 = as_array(speed)
-    require(jnp.isfinite(V0) & (V0 > 0), "simulate: speed must be a finite speed > 0 [m/s]", got=V0)
-    require(V0 - deceleration * t1 > 0, "simulate: the speed ramp reaches 0 before t1; shorten t1 or the ramp.")
+    v0 = host(V0)  # NumPy when concrete: the checks compile nothing
+    require((v0 > 0) & (v0 < np.inf), "simulate: speed must be a finite speed > 0 [m/s]", got=V0)
+    require(v0 - deceleration * t1 > 0, "simulate: the speed ramp reaches 0 before t1; shorten t1 or the ramp.")
     if state0 is None:
         x0 = model.initial_state(y0_lateral, yaw0)
     else:
@@ -371,8 +372,9 @@ def ensemble(model: AbstractVehicleModel, speeds: ArrayLike, t1: ArrayLike, y0_l
     if V0.ndim != 1:
         raise ValueError("ensemble: speeds must be a 1-D array [m/s].")
     B = V0.shape[0]
-    require(jnp.isfinite(V0) & (V0 > 0), "ensemble: all speeds must be finite and > 0 [m/s]", got=V0)
-    require(V0 - deceleration * t1 > 0, "ensemble: a speed ramp reaches 0 before t1.")
+    v0 = host(V0)
+    require((v0 > 0) & (v0 < np.inf), "ensemble: all speeds must be finite and > 0 [m/s]", got=V0)
+    require(v0 - deceleration * t1 > 0, "ensemble: a speed ramp reaches 0 before t1.")
     if batched_model:
         sizes = {x.shape[0] for x in jax.tree_util.tree_leaves(eqx.filter(model, eqx.is_array))
                  if getattr(x, "ndim", 0) > 0}

@@ -11,12 +11,20 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-__all__ = ["is_concrete", "as_array", "as_float", "require", "require_elastic"]
+__all__ = ["is_concrete", "host", "as_array", "as_float", "require", "require_elastic"]
 
 
 def is_concrete(*xs) -> bool:
     """True when none of the leaves of ``xs`` is a JAX tracer (so their values can be inspected)."""
     return not any(isinstance(x, jax.core.Tracer) for x in jax.tree_util.tree_leaves(xs))
+
+
+def host(tree):
+    """The JAX arrays of ``tree`` as NumPy arrays when none is traced (comparisons on them then compile no
+    program), else ``tree`` unchanged. Example: ``require(host(mass) > 0, "mass must be > 0 [kg]")``."""
+    if not is_concrete(tree):
+        return tree
+    return jax.tree_util.tree_map(lambda x: np.asarray(x) if isinstance(x, jax.Array) else x, tree)
 
 
 def as_array(x):

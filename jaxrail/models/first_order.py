@@ -86,7 +86,7 @@ import numpy as np
 
 from ..contact import AbstractCreepLaw, Chartet
 from ..core._custom_types import Array, ArrayLike
-from ..core.checks import as_array, is_concrete, require
+from ..core.checks import as_array, host, is_concrete, require
 from ..geometry.wheelset import AbstractWheelsetGeometry, CircularGeometry
 from ..vehicle import GRAVITY, Vehicle, frame_inertias
 from . import wheel_rail as wr
@@ -443,7 +443,9 @@ class FirstOrderModel(AbstractVehicleModel):
 
     def check(self) -> None:
         """Raise ``ValueError`` for physically impossible parameters (every element of a batched model)."""
-        veh = self.vehicle
+        if not is_concrete(self):
+            return
+        veh = host(self.vehicle)
         for name in ("body_mass", "body_roll_inertia", "body_yaw_inertia", "body_pitch_inertia", "wheelset_mass",
                      "wheelset_yaw_inertia", "spring_rate", "suspension_half_track", "contact_half_distance",
                      "rolling_radius", "rho0", "wheel_loads", "track_lateral_stiffness", "young_modulus"):
@@ -452,9 +454,9 @@ class FirstOrderModel(AbstractVehicleModel):
                     "is not physical", got=x)
         require(veh.damper_rate >= 0, "damper_rate must be >= 0 [N s/m]", got=veh.damper_rate)
         require(veh.rho0_wheel > veh.rho0, "rho0_wheel must exceed rho0 (conformal hollow tread)")
-        require(self.flange_stiffness >= 0, "flange_stiffness must be >= 0 [N/m]", got=self.flange_stiffness)
+        require(host(self.flange_stiffness) >= 0, "flange_stiffness must be >= 0 [N/m]", got=self.flange_stiffness)
         if not self.flexible_track:
-            require(jnp.isinf(veh.track_lateral_stiffness), "flexible_track=False needs track_lateral_stiffness = "
+            require(np.isinf(veh.track_lateral_stiffness), "flexible_track=False needs track_lateral_stiffness = "
                     "inf; build the model with flexible_track=True", got=veh.track_lateral_stiffness)
 
 
