@@ -463,7 +463,7 @@ class FirstOrderModel(AbstractVehicleModel):
 def frame_deflections(vehicle, q, w_i, phi_i):
     """Deflections ``e_ij = w - a_i chi - w_i +- b_i (phi - phi_i)`` (n, 2) of the vertical springs between the
     frame at ``q = (v, phi, psi, w, chi)`` and its axles (column 0 the right spring) [m]; linear in its arguments."""
-    v, phi, psi, w, chi = q
+    phi, w, chi = q[1], q[3], q[4]
     return wr.spring_deflections(w - vehicle.axle_positions * chi, phi, w_i, phi_i, vehicle.suspension_half_track)
 
 

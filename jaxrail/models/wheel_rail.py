@@ -75,19 +75,29 @@ def normal_forces(load, roll_moment, Ty, gam, rad, arm):
     Returns ``(N (n, 2), FzT (n,), MxT (n,))``: the normal forces and the vertical force and roll moment of the
     lateral creep forces on the axle.
     """
+    return _normal_equilibrium(gam, rad, arm)(load, roll_moment, Ty)
+
+
+def _normal_equilibrium(gam, rad, arm):
+    """``(load, roll_moment, Ty) -> (N, FzT, MxT)`` of :func:`normal_forces` at one contact geometry (the
+    geometry's part of the 2x2 system built once for several passes)."""
     sg, cg = jnp.sin(gam), jnp.cos(gam)
-    FzT = Ty[:, 0] * sg[:, 0] - Ty[:, 1] * sg[:, 1]
-    MxT = (Ty[:, 0] * (arm[:, 0] * sg[:, 0] + rad[:, 0] * cg[:, 0])
-           + Ty[:, 1] * (arm[:, 1] * sg[:, 1] + rad[:, 1] * cg[:, 1]))
-    total = load + FzT
-    mom = -(roll_moment + MxT)
     a11, a12 = cg[:, 0], cg[:, 1]
     a21 = rad[:, 0] * sg[:, 0] - arm[:, 0] * cg[:, 0]
     a22 = arm[:, 1] * cg[:, 1] - rad[:, 1] * sg[:, 1]
     det = a11 * a22 - a12 * a21
-    N1 = (total * a22 - a12 * mom) / det
-    N2 = (a11 * mom - a21 * total) / det
-    return jnp.stack([N1, N2], axis=-1), FzT, MxT
+    lever = arm * sg + rad * cg  # (n, 2): roll arm of a lateral creep force
+
+    def solve(load, roll_moment, Ty):
+        FzT = Ty[:, 0] * sg[:, 0] - Ty[:, 1] * sg[:, 1]
+        MxT = Ty[:, 0] * lever[:, 0] + Ty[:, 1] * lever[:, 1]
+        total = load + FzT
+        mom = -(roll_moment + MxT)
+        N1 = (total * a22 - a12 * mom) / det
+        N2 = (a11 * mom - a21 * total) / det
+        return jnp.stack([N1, N2], axis=-1), FzT, MxT
+
+    return solve
 
 
 def free_rolling(creep, nu_x0, nu_y, spin, N):
@@ -242,14 +252,15 @@ def loaded_creep_forces(creep, nu_x0, nu_y, spin, load, roll_moment, gam, rad, a
     Returns ``(nu_x, Tx, Ty, N, FzT, MxT)``: the longitudinal creepage used, the creep and normal forces (n, 2) and
     the vertical force and roll moment of the creep forces on the axle (n,).
     """
-    N0, _, _ = normal_forces(load, roll_moment, jnp.zeros_like(nu_y), gam, rad, arm)
+    normal = _normal_equilibrium(gam, rad, arm)
+    N0, _, _ = normal(load, roll_moment, jnp.zeros_like(nu_y))
     if free_rolling_axles:
         nu_x, _, ty0 = free_rolling(creep, nu_x0, nu_y, spin, N0)
     else:
         nu_x, ty0 = nu_x0, creep(nu_x0, nu_y, spin, N0)[1]
-    N1, _, _ = normal_forces(load, roll_moment, ty0, gam, rad, arm)  # second pass with the creep forces
+    N1, _, _ = normal(load, roll_moment, ty0)  # second pass with the creep forces
     Tx, Ty = creep(nu_x, nu_y, spin, N1)
-    N, FzT, MxT = normal_forces(load, roll_moment, Ty, gam, rad, arm)
+    N, FzT, MxT = normal(load, roll_moment, Ty)
     return nu_x, Tx, Ty, N, FzT, MxT
 
 
