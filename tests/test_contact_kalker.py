@@ -89,6 +89,17 @@ def test_kalker_gradients_finite():
     np.testing.assert_allclose(dr, ((2.78 - 2.68) * 2 + (0.72 - 0.607)) / 0.1, rtol=1e-10)
 
 
+def test_circular_kalker_coefficients_equal_the_table_at_g_1():
+    """The circular shortcut is the g = 1 row of the same interpolation: equal to the last bit, gradients too."""
+    for nu in (0.0, 0.1, 0.25, 0.28, 0.3, 0.5):
+        a = np.asarray(jc.circular_kalker_coefficients(nu))
+        b = np.asarray(jc.kalker_coefficients(1.0, nu))
+        np.testing.assert_array_equal(a, b)
+    ga = jax.grad(lambda n: sum(jc.circular_kalker_coefficients(n)))(0.28)
+    gb = jax.grad(lambda n: sum(jc.kalker_coefficients(1.0, n)))(0.28)
+    assert float(ga) == pytest.approx(float(gb), rel=1e-13)
+
+
 def test_table_iii():
     nu = TABLE_III_NU
     c11, c22, _ = jc.kalker_coefficients(np.ones_like(nu), nu)

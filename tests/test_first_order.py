@@ -137,6 +137,37 @@ def test_circular_geometry_matches_linearization():
     assert d[2] == pytest.approx(dgam_54, rel=0.03)
 
 
+def test_circular_geometry_contact_solution_and_its_implicit_derivatives():
+    """The contact conditions hold at the solution up to 40 mm, and the implicit derivatives (custom_jvp) of the
+    geometry, of its slope and of its parameter gradient equal central differences (step errors O(h^2): 1e-7)."""
+    veh = jr.examples.two_axle()
+    geo = CircularGeometry.from_vehicle(veh)
+    for y in (0.0, 0.004, -0.012, 0.025, 0.04):
+        z, th = np.asarray(geo(jnp.asarray(y)))[:2]
+        for D0, D1, _, _ in geo._sides(jnp.asarray(z), jnp.asarray(th), jnp.asarray(y)):
+            # |W_j - R_j| = rho0* - rho0 = 0.15 m to round-off: the Newton steps converged
+            assert abs(float(jnp.hypot(D0, D1)) - 0.15) < 1e-15
+    h, ys = 1e-5, jnp.linspace(-0.012, 0.012, 7)
+    g, slope = jax.vmap(geo.value_and_slope)(ys)
+    np.testing.assert_allclose(np.asarray(g), np.asarray(jax.vmap(geo)(ys)), rtol=0, atol=1e-15)
+    fd = (jax.vmap(geo)(ys + h) - jax.vmap(geo)(ys - h)) / (2 * h)
+    np.testing.assert_allclose(np.asarray(slope), np.asarray(fd[:, :2]), rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(np.asarray(jax.vmap(jax.jacfwd(geo))(ys)), np.asarray(fd), rtol=1e-7, atol=1e-9)
+    curv = jax.vmap(jax.jacfwd(lambda y: geo.value_and_slope(y)[1]))(ys)  # a second derivative through the rule
+    fd2 = (jax.vmap(geo.value_and_slope)(ys + h)[1] - jax.vmap(geo.value_and_slope)(ys - h)[1]) / (2 * h)
+    np.testing.assert_allclose(np.asarray(curv), np.asarray(fd2), rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(np.asarray(jax.vmap(geo.constraint_jet)(ys)[2]), np.asarray(curv), rtol=1e-12,
+                               atol=1e-12)
+
+    def roll_slope(gamma0):  # a parameter derivative (reverse mode) through the implicit rule
+        g_ = CircularGeometry(gamma0=gamma0, rho0=geo.rho0, rho0_wheel=geo.rho0_wheel, b=geo.b, r=geo.r)
+        return g_.value_and_slope(jnp.asarray(0.006))[1][1]
+
+    dp = float(jax.grad(roll_slope)(jnp.asarray(0.04)))
+    fdp = (float(roll_slope(jnp.asarray(0.04 + 1e-6))) - float(roll_slope(jnp.asarray(0.04 - 1e-6)))) / 2e-6
+    assert dp == pytest.approx(fdp, rel=1e-6) and np.isfinite(dp)
+
+
 def test_bad_input_is_refused():
     with pytest.raises(ValueError):
         jr.examples.two_axle(spring_rate=-1e6)

@@ -1,6 +1,7 @@
 """Time-domain simulation and ensembles of the first-order model (jr.simulate, jr.ensemble)."""
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -118,3 +119,17 @@ def test_message_names_a_limit_cycle_in_flange_contact():
     # 180 m/s: a cycle (8.5 mm) on the flange spring
     assert words[1].startswith("ok, hunting:") and words[1].endswith("mm limit cycle")
     assert words[2].startswith("ok, hunting:") and words[2].endswith("limit cycle in flange contact")
+
+
+def test_checks_read_concrete_values_on_the_host_and_skip_traced_ones():
+    from jaxrail.core.checks import host
+
+    model = jr.FirstOrderModel(jr.examples.two_axle())
+    out = host(model.vehicle)
+    assert isinstance(out.body_mass, np.ndarray) and float(out.body_mass) == float(model.vehicle.body_mass)
+    traced = jax.jit(lambda v: host(v) * 2.0)  # a traced value passes through unchanged (the check is skipped)
+    assert float(traced(jnp.asarray(3.0))) == 6.0
+    with pytest.raises(ValueError, match="speed must be a finite speed"):
+        jr.simulate(model, speed=float("inf"), t1=1.0)
+    with pytest.raises(ValueError, match="all speeds must be finite"):
+        jr.ensemble(model, jnp.array([30.0, float("nan")]), t1=1.0)
