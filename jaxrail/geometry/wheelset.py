@@ -112,11 +112,15 @@ class CircularGeometry(AbstractWheelsetGeometry):
                    r=veh.rolling_radius)
 
     def __call__(self, y):
-        y = jnp.asarray(y, dtype=float)
-        z, th = _contact_solution(self, y)
-        return self._lean_outputs(z, th, y, self._sides(z, th, y))
+        return self._lean_outputs(*self._solved(y))
 
     # -- the contact conditions in scalar form ---------------------------------------------------------------------
+    def _solved(self, y):
+        """``(z, theta, y, sides)`` at the contact solution of the shift ``y``."""
+        y = jnp.asarray(y, dtype=float)
+        z, th = _contact_solution(self, y)
+        return z, th, y, self._sides(z, th, y)
+
     def _sides(self, z, th, y):
         """Per side (left, right): ``(D0, D1, rot0, rot1)``, the tread centre minus the rail head centre ``D`` and
         the rotated tread-centre offset ``rot`` (its ``theta``-derivative is ``(-rot1, rot0)``), scalars."""
@@ -130,14 +134,24 @@ class CircularGeometry(AbstractWheelsetGeometry):
             out.append((y + rot0 - side * P, r + z + rot1 - Q, rot0, rot1))
         return out
 
-    def _lean_step(self, z, th, y):
-        """One Newton step of the contact conditions ``|D_j|^2 = (rho0* - rho0)^2`` and the sides at its start."""
-        sides = self._sides(z, th, y)
+    def _residuals(self, sides):
+        """The contact conditions ``F_j = |D_j|^2 - (rho0* - rho0)^2`` (left, right) [m^2]."""
         d2 = (self.rho0_wheel - self.rho0) ** 2
-        (fl, al, bl), (fr, ar, br) = [(D0 * D0 + D1 * D1 - d2, 2 * D1, 2 * (D1 * r0 - D0 * r1))
-                                      for D0, D1, r0, r1 in sides]
+        return [D0 * D0 + D1 * D1 - d2 for D0, D1, _, _ in sides]
+
+    @staticmethod
+    def _jacobian_solve(sides):
+        """``(u, v) -> F_x^-1 (u, v)``: the 2x2 system of the conditions' derivatives in ``x = (z, theta)``,
+        ``dF_j/dz = 2 D_j1``, ``dF_j/dtheta = 2 (D_j1 rot_j0 - D_j0 rot_j1)`` (Cramer's rule: elementwise)."""
+        (al, bl), (ar, br) = [(2 * D1, 2 * (D1 * r0 - D0 * r1)) for D0, D1, r0, r1 in sides]
         det = al * br - bl * ar
-        return z - (br * fl - bl * fr) / det, th - (al * fr - ar * fl) / det, sides
+        return lambda u, v: ((br * u - bl * v) / det, (al * v - ar * u) / det)
+
+    def _lean_step(self, z, th, y):
+        """One Newton step of the contact conditions ``|D_j|^2 = (rho0* - rho0)^2`` from ``(z, theta)``."""
+        sides = self._sides(z, th, y)
+        dz, dth = self._jacobian_solve(sides)(*self._residuals(sides))
+        return z - dz, th - dth
 
     def _lean_outputs(self, z, th, y, sides):
         """The geometry array at the contact solution ``(z, theta)`` (as :meth:`__call__`)."""
@@ -151,19 +165,9 @@ class CircularGeometry(AbstractWheelsetGeometry):
         (gL, rL, aL), (gR, rR, aR) = out
         return jnp.stack([z, th, gL, gR, rL, rR, aL, aR])
 
-    def _slope(self, sides):
-        """``(z', theta', solve)``: the implicit ``y``-derivative ``x' = -F_x^-1 F_y`` of the contact solution
-        (``F_y = 2 D_j0``) and the solver of its 2x2 system ``F_x``, at the ``sides`` of the solution."""
-        (al, bl, fl), (ar, br, fr) = [(2 * D1, 2 * (D1 * r0 - D0 * r1), 2 * D0) for D0, D1, r0, r1 in sides]
-        det = al * br - bl * ar
-        solve = lambda u, v: ((br * u - bl * v) / det, (al * v - ar * u) / det)  # noqa: E731
-        return (*solve(-fl, -fr), solve)
-
     def value_and_slope(self, y):
-        y = jnp.asarray(y, dtype=float)
-        z, th = _contact_solution(self, y)
-        sides = self._sides(z, th, y)
-        z1, th1, _ = self._slope(sides)
+        z, th, y, sides = self._solved(y)
+        z1, th1 = self._jacobian_solve(sides)(*[-2 * D0 for D0, *_ in sides])  # x' = -F_x^-1 F_y, F_y = 2 D_j0
         return self._lean_outputs(z, th, y, sides), jnp.stack([z1, th1])
 
     def constraint_jet(self, y):
@@ -175,10 +179,9 @@ class CircularGeometry(AbstractWheelsetGeometry):
         ``F_j'' = 2 (|D_j'|^2 + D_j . D_j'')`` along ``(x + e x', y + e)``: ``D_j' = (1, z') + theta' (-rot1, rot0)``,
         ``D_j'' = -theta'^2 rot_j``. The results and their derivatives are exact to round-off.
         """
-        y = jnp.asarray(y, dtype=float)
-        z, th = _contact_solution(self, y)
-        sides = self._sides(z, th, y)
-        z1, th1, solve = self._slope(sides)
+        z, th, y, sides = self._solved(y)
+        solve = self._jacobian_solve(sides)
+        z1, th1 = solve(*[-2 * D0 for D0, *_ in sides])
         curv = [-2 * ((1.0 - th1 * r1) ** 2 + (z1 + th1 * r0) ** 2 - th1**2 * (D0 * r0 + D1 * r1))
                 for D0, D1, r0, r1 in sides]
         z2, th2 = solve(*curv)
@@ -202,7 +205,7 @@ def _contact_solution(geometry, y):
     """
     tg = jnp.tan(geometry.gamma0)
     x = (jnp.zeros_like(y), tg * y / (geometry.b - geometry.r * tg))
-    return jax.lax.fori_loop(0, _NEWTON_STEPS, lambda _, xx: geometry._lean_step(xx[0], xx[1], y)[:2], x)
+    return jax.lax.fori_loop(0, _NEWTON_STEPS, lambda _, xx: geometry._lean_step(xx[0], xx[1], y), x)
 
 
 def _contact_solution_jvp(primals, tangents):
@@ -217,10 +220,9 @@ def _contact_solution_jvp(primals, tangents):
     if not all(zero(t) for t in jax.tree_util.tree_leaves(dgeometry, is_leaf=zero)):
         dg = jax.tree_util.tree_map(lambda t, p: jnp.zeros_like(p) if zero(t) else t, dgeometry, geometry,
                                     is_leaf=zero)
-        d2 = lambda g: (g.rho0_wheel - g.rho0) ** 2  # noqa: E731
-        residual = lambda g: [D0 * D0 + D1 * D1 - d2(g) for D0, D1, _, _ in g._sides(z, th, y)]  # noqa: E731
-        dF = [a + b for a, b in zip(dF, jax.jvp(residual, (geometry,), (dg,))[1])]
-    dz, dth = geometry._slope(sides)[2](-dF[0], -dF[1])
+        _, dFp = jax.jvp(lambda g: g._residuals(g._sides(z, th, y)), (geometry,), (dg,))
+        dF = [a + b for a, b in zip(dF, dFp)]
+    dz, dth = geometry._jacobian_solve(sides)(-dF[0], -dF[1])
     return (z, th), (dz, dth)
 
 

@@ -136,12 +136,9 @@ def nadal_limit(flange_angle=70.0 * math.pi / 180, mu=0.36):
     The defaults (70 deg, 0.36) give 1.20. Acceptance tests use a fixed quotient instead (0.8 in EN 14363), which
     :func:`jaxrail.simulate` takes as ``yq_limit=0.8``. Example: ``nadal_limit()`` (1.20).
     """
-    if is_concrete(flange_angle, mu):  # NumPy: no compiled program for a constant of the inputs
-        t, m = np.tan(np.asarray(flange_angle, dtype=float)), np.asarray(mu, dtype=float)
-        return as_array((t - m) / (1 + m * t))
-    t = jnp.tan(as_array(flange_angle))
-    mu = as_array(mu)
-    return (t - mu) / (1 + mu * t)
+    xp = np if is_concrete(flange_angle, mu) else jnp  # NumPy for constants: no compiled program
+    t, mu = xp.tan(xp.asarray(flange_angle, dtype=float)), xp.asarray(mu, dtype=float)
+    return as_array((t - mu) / (1 + mu * t))
 
 
 def _centred_hertz(vehicle):
