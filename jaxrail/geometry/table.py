@@ -40,7 +40,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..core.checks import is_concrete
+from ..core.checks import host, is_concrete
 from ..core._custom_types import Array, ArrayLike
 from ..core.interpolation import centred_slopes, hermite, locate
 from ..profiles.base import AbstractRailProfile, AbstractWheelProfile
@@ -436,7 +436,8 @@ def contact_table(wheel: AbstractWheelProfile, rail: AbstractRailProfile, y: Arr
     if y is None:
         y = jnp.linspace(-0.010, 0.010, 201)
     y = jnp.asarray(y, dtype=float)
-    if is_concrete(y) and (y.ndim != 1 or y.size < 3 or not bool(jnp.all(jnp.diff(y) > 0))):
+    yh = host(y)  # NumPy when concrete (also a constant grid inside jax.jit): the check compiles nothing
+    if is_concrete(y) and (yh.ndim != 1 or yh.size < 3 or not bool(np.all(np.diff(yh) > 0))):
         raise ValueError("contact_table: y must be a strictly increasing 1-D array of at least 3 shifts [m]")
     return contact_geometry(wheel, rail, y, gauge=gauge, rail_inclination=rail_inclination,
                             rolling_radius=rolling_radius, flange_back_spacing=flange_back_spacing, **kwargs)
