@@ -234,8 +234,10 @@ def test_gradient_through_the_contact_table():
     def lam(scale):
         return jr.equivalent_conicity(jr.contact_table(jr.profiles.s1002(scale), rail, y), 0.003)
 
-    _, d = jax.jvp(lam, (1.0,), (1.0,))
-    fd = (lam(1 + 1e-5) - lam(1 - 1e-5)) / 2e-5
+    # one compiled program for the derivative and the two finite-difference values (its primal output)
+    value_and_slope = jax.jit(lambda s: jax.jvp(lam, (s,), (jnp.ones_like(s),)))
+    _, d = value_and_slope(jnp.asarray(1.0))
+    fd = (value_and_slope(jnp.asarray(1 + 1e-5))[0] - value_and_slope(jnp.asarray(1 - 1e-5))[0]) / 2e-5
     assert np.isfinite(float(d)) and float(d) == pytest.approx(float(fd), rel=1e-3)
 
 

@@ -105,10 +105,12 @@ def test_solver_choice_and_gradient_through_a_simulation(wheelset):
         return jr.simulate(jr.set_param(wheelset, "yaw_stiffness", k), 0.9 * vc, 3.0, 0.003, rtol=1e-10,
                            atol=1e-13).amplitude
 
+    # the finite differences take the values of the same reverse-mode programs (no separate primal compilation)
+    value_and_grad = jax.value_and_grad(amp)
     k0 = float(wheelset.yaw_stiffness)
-    g = float(jax.grad(amp)(k0))
+    g = float(value_and_grad(k0)[1])
     h = 1e-4 * k0
-    fd = (float(amp(k0 + h)) - float(amp(k0 - h))) / (2 * h)
+    fd = (float(value_and_grad(k0 + h)[0]) - float(value_and_grad(k0 - h)[0])) / (2 * h)
     print(f"\nd amplitude / d yaw_stiffness: grad {g:.6e}, finite differences {fd:.6e} m/(N m/rad)")
     # the amplitude is a max - min over the save grid: smooth while the arg-max points stay (checked by FD);
     # 1e-4 relative: the adaptive step sequence differs between the three runs (tolerance 1e-10)

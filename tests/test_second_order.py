@@ -209,9 +209,13 @@ def test_gradient_matches_finite_differences(start):
         m = eqx.tree_at(lambda m: m.vehicle.damper_rate, _model(), jnp.full(2, k))
         return _energy_run(m, start, 0.5)[1][-1]
 
+    # the finite differences take the primal output of the same forward-mode program (one compilation)
+    def value_and_slope(k):
+        return jax.jvp(energy_at_end, (jnp.asarray(k),), (jnp.asarray(1.0),))
+
     k0, h = 30.0e3, 300.0
-    g = jax.jvp(energy_at_end, (jnp.asarray(k0),), (jnp.asarray(1.0),))[1]
-    fd = (energy_at_end(jnp.asarray(k0 + h)) - energy_at_end(jnp.asarray(k0 - h))) / (2 * h)
+    g = value_and_slope(k0)[1]
+    fd = (value_and_slope(k0 + h)[0] - value_and_slope(k0 - h)[0]) / (2 * h)
     assert np.isfinite(float(g)) and abs(float(g - fd)) < 1e-3 * abs(float(fd)), (g, fd)
 
 
