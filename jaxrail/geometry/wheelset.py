@@ -166,6 +166,12 @@ class CircularGeometry(AbstractWheelsetGeometry):
         return jnp.stack([z, th, gL, gR, rL, rR, aL, aR])
 
     def value_and_slope(self, y):
+        """The geometry array (8,) at the shift ``y`` [m] and the slope ``(dz/dy, dtheta/dy)`` [m/m, rad/m] of the
+        axle rise and roll, in closed form: ``x' = -F_x^-1 F_y`` of the contact conditions (331,13a)/(331,14b-c)
+        at the solution, ``F_y = 2 D_j0``. Validity as the class (arcs in contact, no flange).
+
+        Example: ``g, slope = jr.CircularGeometry.from_vehicle(jr.examples.two_axle()).value_and_slope(0.003)``.
+        """
         z, th, y, sides = self._solved(y)
         z1, th1 = self._jacobian_solve(sides)(*[-2 * D0 for D0, *_ in sides])  # x' = -F_x^-1 F_y, F_y = 2 D_j0
         return self._lean_outputs(z, th, y, sides), jnp.stack([z1, th1])
