@@ -35,6 +35,8 @@ Not modelled here: yaw of the wheelset (the contact points then lead or lag by `
 
 from __future__ import annotations
 
+import functools
+
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -123,6 +125,10 @@ def _place(wheel, rail, gauge, rail_inclination, flange_back_spacing, rolling_ra
     )
 
 
+# jitted for its trace: the solver evaluates the gap some forty times per shift (grid, Newton steps, their
+# derivatives), and JAX then traces it once per argument shape and reuses the trace and its jvp/vmap transforms
+# (the contact table's tracing drops about threefold; the compiled program is the same)
+@functools.partial(jax.jit, static_argnums=3)
 def _gap(wheel, rail, pl, sigma, y, theta, z, s):
     """Gap [m] between wheel point ``s`` (profile coordinate) and the rail below it, along the rail's normal axis.
 

@@ -8,6 +8,7 @@ tread height (radius increase) [mm]. It agrees with the Manchester benchmark fil
 
 from __future__ import annotations
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -52,6 +53,7 @@ def _sqrt_pos(x):
     return jnp.where(ok, jnp.sqrt(jnp.where(ok, x, 1.0)), 0.0)
 
 
+@jax.jit  # traced once and reused by every height, slope and curvature evaluation of a solve
 def _s1002_mm(S):
     k = sum((S < b).astype(int) for b in _BOUNDS)
     coef = jnp.asarray(_POLY)[k]  # (..., 9)

@@ -8,6 +8,7 @@ and differentiable with respect to the coefficients.
 from __future__ import annotations
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -52,6 +53,7 @@ def spline_coefficients(s, h, smoothing: float = 0.0, *, name: str = "profile", 
     return np.asarray(pu.x), np.asarray(pu.c)
 
 
+@jax.jit  # traced once and reused by every height, slope and curvature evaluation of a solve
 def _eval_pp(breaks, coeffs, s):
     s = jnp.asarray(s, dtype=float)
     n = coeffs.shape[1]
