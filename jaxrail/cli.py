@@ -18,6 +18,7 @@ all axles.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import sys
@@ -71,23 +72,28 @@ def _load_vehicle(path: str):
         raise SystemExit(f"jaxrail: {err}")
 
 
-def _critical_speed_report(veh) -> dict:
-    import jax
-    import numpy as np
-
-    from .analysis.critical_speed import RESULTS, critical_mode
-    from .core.cache import exported_call
+@functools.cache
+def _report_program():
+    """One program for the whole critical-speed report, kept on disk so that a repeated command skips tracing."""
+    from .analysis.critical_speed import critical_mode
+    from .core.cache import stored_jit
     from .models.dimensionless import dimensionless
 
-    leaves, treedef = jax.tree_util.tree_flatten(veh)
-
-    def report(*leaves):  # one program for the whole report, kept on disk so that a repeated command skips tracing
-        grp = dimensionless(jax.tree_util.tree_unflatten(treedef, leaves))
+    def _report(veh):
+        grp = dimensionless(veh)
         lat, mode = grp.lateral, critical_mode(grp.lateral)
         return (lat.C, lat.A, lat.Gamma, lat.m_psi, lat.m_phi, lat.m_vphi, lat.k_phi, grp.W, grp.ell, grp.kappa,
                 mode.speed, mode.frequency, mode.wavelength, mode.result)
 
-    out = exported_call("critical_speed_report", report, *leaves)
+    return stored_jit(_report)
+
+
+def _critical_speed_report(veh) -> dict:
+    import numpy as np
+
+    from .analysis.critical_speed import RESULTS
+
+    out = _report_program()(veh)
     C, A, Gamma, m_psi, m_phi, m_vphi, k_phi, W, ell = (float(x) for x in out[:9])
     kappa = np.asarray(out[9])
     Vc, omega, wavelength = float(out[10]), float(out[11]), float(out[12])

@@ -5,7 +5,9 @@ import os
 import subprocess
 import sys
 
+import equinox as eqx
 import jax
+import jax.numpy as jnp
 import pytest
 
 from jaxrail.core import cache
@@ -100,49 +102,97 @@ def test_entry_point_runs_a_command(tmp_path):
     assert any((tmp_path / "cache").iterdir())  # the run filled the cache
 
 
-def test_exported_call_reuses_the_stored_program(tmp_path):
-    import jax.numpy as jnp
+class _Labelled(eqx.Module):
+    value: jax.Array
+    label: str = eqx.field(static=True)
 
-    traced = []
 
-    def f(x, y):
-        traced.append(1)
-        return (jnp.sin(x) * y, jnp.sum(y))
+_TRACES = []
 
+
+def _program(x, n, *, scale):
+    _TRACES.append(1)
+    return {"y": jnp.sin(x) * scale, "sum": _Labelled(jnp.sum(x) * n, "sum"), "n": n, "weak": jnp.asarray(0.5) * n}
+
+
+@pytest.fixture
+def stored_dir(tmp_path, monkeypatch):
+    """A fresh cache directory, and this test module among those whose functions may be stored (its sources are
+    not in the key: fine for a test that writes its own directory)."""
     before = jax.config.values["jax_compilation_cache_dir"]
-    try:
-        jax.config.update("jax_compilation_cache_dir", str(tmp_path))
-        x, y = jnp.float64(0.5), jnp.arange(3.0)
-        first = cache.exported_call("test_program", f, x, y)
-        stored = list((tmp_path / "exported").glob("test_program-*.jaxexport"))
-        assert len(stored) == 1 and len(traced) == 1
-        again = cache.exported_call("test_program", f, x, y)  # read back: not traced again
-        assert len(traced) == 1
-        assert all(float(jnp.max(jnp.abs(a - b))) == 0.0 for a, b in zip(first, again))
-        cache.exported_call("test_program", f, x, jnp.arange(4.0))  # other shapes: another program
-        assert len(list((tmp_path / "exported").glob("test_program-*"))) == 2
-        stored[0].write_bytes(b"not a program")  # unreadable: exported again, same answer
-        fixed = cache.exported_call("test_program", f, x, y)
-        assert float(fixed[1]) == 3.0 and stored[0].read_bytes() != b"not a program"
-        jax.config.update("jax_compilation_cache_dir", None)  # no cache: plain jit
-        assert float(cache.exported_call("test_program", f, x, y)[1]) == 3.0
-    finally:
-        jax.config.update("jax_compilation_cache_dir", before)
+    monkeypatch.setattr(cache, "_STORABLE_MODULES", cache._STORABLE_MODULES | {__name__.split(".")[0]})
+    jax.config.update("jax_compilation_cache_dir", str(tmp_path))
+    _TRACES.clear()
+    yield tmp_path / "exported"
+    jax.config.update("jax_compilation_cache_dir", before)
+
+
+def test_stored_jit_reads_the_program_back_instead_of_tracing(stored_dir):
+    x = jnp.linspace(0.0, 1.0, 5)
+    first = cache.stored_jit(_program)(x, 3, scale=2.0)
+    assert len(_TRACES) == 1 and len(list(stored_dir.glob("_program-*.jaxfn"))) == 1
+    again = cache.stored_jit(_program)(x, 3, scale=2.0)  # a new wrapper, as in a later process: read, not traced
+    assert len(_TRACES) == 1
+    assert again["n"] == 3 and again["sum"].label == "sum"  # static outputs and the output structure come back
+    assert jax.tree_util.tree_structure(again) == jax.tree_util.tree_structure(first)
+    assert all(bool(jnp.all(a == b)) for a, b in zip(jax.tree_util.tree_leaves(first), jax.tree_util.tree_leaves(again)))
+    plain = eqx.filter_jit(_program)(x, 3, scale=2.0)  # the same values and weak types as filter_jit's program
+    assert all(bool(jnp.all(a == b)) and getattr(a, "weak_type", None) == getattr(b, "weak_type", None)
+               for a, b in zip(jax.tree_util.tree_leaves(plain), jax.tree_util.tree_leaves(again)))
+    assert again["weak"].weak_type and not again["y"].weak_type
+    f = cache.stored_jit(_program)
+    f(jnp.linspace(0.0, 1.0, 6), 3, scale=2.0)  # another shape
+    f(x, 4, scale=2.0)  # another static argument
+    assert len(list(stored_dir.glob("_program-*.jaxfn"))) == 3
+
+
+def test_stored_jit_leaves_transformations_and_user_functions_to_filter_jit(stored_dir):
+    f = cache.stored_jit(_program)
+    x = jnp.linspace(0.0, 1.0, 5)
+    g = jax.grad(lambda x: f(x, 3, scale=2.0)["y"].sum())(x)  # inside grad: traced as usual, exact derivative
+    assert float(jnp.max(jnp.abs(g - 2.0 * jnp.cos(x)))) < 1e-15
+    assert jnp.allclose(jax.vmap(lambda v: f(v, 1, scale=1.0)["y"])(x[:, None])[:, 0], jnp.sin(x))
+    assert not stored_dir.exists() or not list(stored_dir.iterdir())
+
+    def local(x):  # a function pickle cannot name: never stored
+        return x + 1.0
+
+    h = cache.stored_jit(lambda x, fn: fn(x))
+    assert float(h(jnp.float64(1.0), local)) == 2.0
+    assert not stored_dir.exists() or not list(stored_dir.iterdir())
+
+
+def test_stored_jit_recovers_from_unreadable_files_and_runs_without_a_cache(stored_dir):
+    x = jnp.linspace(0.0, 1.0, 5)
+    cache.stored_jit(_program)(x, 3, scale=2.0)
+    (path,) = stored_dir.glob("_program-*.jaxfn")
+    path.write_bytes(b"not a program")  # unreadable: traced and written again, same answer
+    out = cache.stored_jit(_program)(x, 3, scale=2.0)
+    assert len(_TRACES) == 2 and float(out["sum"].value) == 7.5 and path.read_bytes() != b"not a program"
+    jax.config.update("jax_compilation_cache_dir", None)  # no cache: plain filter_jit, nothing written
+    path.unlink()
+    assert float(cache.stored_jit(_program)(x, 3, scale=2.0)["sum"].value) == 7.5
+    assert not list(stored_dir.iterdir())
 
 
 def test_a_repeated_command_does_not_trace_the_solver_again(tmp_path):
     code = (
-        "import contextlib, io, jaxrail.analysis.critical_speed as cs\n"
-        "calls = []\n"
-        "inner = cs._critical_u\n"
+        "import contextlib, io, jaxrail as jr, jaxrail.analysis.critical_speed as cs\n"
+        "from jaxrail.models.first_order import FirstOrderModel\n"
+        "calls, fields = [], []\n"
+        "inner, field = cs._critical_u, FirstOrderModel.vector_field\n"
         "cs._critical_u = lambda p: calls.append(1) or inner(p)\n"
+        "FirstOrderModel.vector_field = lambda *a: fields.append(1) or field(*a)\n"
         "from jaxrail.cli import main\n"
         "with contextlib.redirect_stdout(io.StringIO()):\n"
         "    main(['critical-speed', '--example', 'two_axle'])\n"
-        "print('TRACED', len(calls))\n"
+        "sol = jr.simulate(jr.FirstOrderModel(jr.examples.two_axle()), 60.0, 0.5, 0.003)\n"
+        "print('TRACED', len(calls), len(fields), repr(float(sol.amplitude)))\n"
     )
     env = {**os.environ, "JAXRAIL_CACHE_DIR": str(tmp_path)}
     runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True).stdout
-            for _ in range(2)]
-    assert runs[0].split()[-1] != "0" and runs[1].split()[-1] == "0", runs
-    assert list((tmp_path / "exported").glob("critical_speed_report-*.jaxexport"))
+            .split() for _ in range(2)]
+    assert runs[0][-3] != "0" and runs[0][-2] != "0", runs  # the first process traces the solvers ...
+    assert runs[1][-3:-1] == ["0", "0"], runs  # ... the second reads them back
+    assert runs[0][-1] == runs[1][-1]  # and gets the same amplitude, to the last digit
+    assert list((tmp_path / "exported").glob("_report-*.jaxfn")) and list((tmp_path / "exported").glob("_solve-*"))

@@ -30,6 +30,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
+from ..core.cache import stored_jit
 from ..core._custom_types import Array
 from ..core.results import RESULT
 from ..core.poly import horner, hurwitz_terms, mobius_matrix, sturm_chain, sturm_count, sturm_count_fast
@@ -208,7 +209,7 @@ def _critical_u(p: LinearLateral):
     return u_out, code
 
 
-@eqx.filter_jit
+@stored_jit
 def critical_speed(p: LinearLateral) -> Array:
     """Linear critical speed ``V_c`` (dimensionless, ``V_phys / W``) of the lateral model (54,23b).
 
@@ -270,7 +271,7 @@ class CriticalMode(eqx.Module):
         return f"CriticalMode({batch}{text}, result: {result})"
 
 
-@eqx.filter_jit
+@stored_jit
 def critical_mode(p: LinearLateral) -> CriticalMode:
     """Critical speed with its mode: frequency and wavelength of the hunting motion at ``V_c``.
 
@@ -308,7 +309,7 @@ def is_stable(p: LinearLateral, V) -> Array:
     return jnp.max(lateral_eigenvalues(p, V).real) < 0
 
 
-@eqx.filter_jit
+@stored_jit
 def critical_speed_physical(veh: Vehicle) -> Array:
     """Linear critical speed of a physical vehicle in m/s: ``V_c W`` (54,23b), (53,1).
 
@@ -359,7 +360,7 @@ class HuntingMode(eqx.Module):
                 f"result: {result})")
 
 
-@eqx.filter_jit
+@stored_jit
 def hunting_mode_physical(veh: Vehicle) -> HuntingMode:
     """Critical speed [m/s], hunting frequency [Hz] and wavelength [m] of a physical vehicle.
 

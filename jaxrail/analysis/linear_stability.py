@@ -9,10 +9,10 @@ Both use only the model contract (:class:`jaxrail.models.AbstractVehicleModel`),
 
 from __future__ import annotations
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 
+from ..core.cache import stored_jit
 from ..core._custom_types import Array, ArrayLike
 from ..core.checks import as_array, require
 from ..models.base import AbstractVehicleModel
@@ -29,7 +29,7 @@ def state_matrix(model: AbstractVehicleModel, speed, lateral: bool = True) -> Ar
     return _state_matrix(model, as_array(speed), bool(lateral))
 
 
-@eqx.filter_jit
+@stored_jit
 def _state_matrix(model, speed, lateral):
     x0 = model.centred_state()
     args = model.solver_args(speed, 0.0)
@@ -58,7 +58,7 @@ def linearize(model: AbstractVehicleModel, speed: ArrayLike, *, lateral: bool = 
     return _linearize(model, V, lateral)
 
 
-@eqx.filter_jit
+@stored_jit
 def _linearize(model, V, lateral):
     return state_matrix(model, V, lateral)
 
@@ -87,7 +87,7 @@ def _crossing_eigen(model, V):
     return jnp.real(lam[k]), jnp.real(dlam), left, right
 
 
-@eqx.filter_jit
+@stored_jit
 def _critical(model, v_min, v_max, n_scan, n_iter):
     m = jax.lax.stop_gradient(model)
     Vs = jax.lax.stop_gradient(jnp.linspace(v_min, v_max, n_scan))

@@ -27,6 +27,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..core.cache import stored_jit
 from ..core.checks import as_array, host, is_concrete, require
 from ..core._custom_types import Array, ArrayLike
 from ..core.results import RESULT, result_name
@@ -223,17 +224,17 @@ def _checks_as_nan():
         errors.EQX_ON_ERROR = old
 
 
-_solve_filter_jit = eqx.filter_jit(_solve)
+_solve_stored = stored_jit(_solve)
 
 
 def _solve_jit(*args):
     with contextlib.nullcontext() if args[-1] else _checks_as_nan():  # args[-1]: throw
-        return _solve_filter_jit(*args)
+        return _solve_stored(*args)
 
 
-@eqx.filter_jit
-def _ensemble_filter_jit(model, V0, acc, x0, t1, ts, derail_limit, tail, yq_limit, dt0, max_steps, solver, controller,
-                         adjoint, batched_model, throw=False):
+@stored_jit
+def _ensemble_stored(model, V0, acc, x0, t1, ts, derail_limit, tail, yq_limit, dt0, max_steps, solver, controller,
+                     adjoint, batched_model, throw=False):
     def one(m, v, x):
         return _solve(m, v, acc, x, t1, ts, derail_limit, tail, yq_limit, dt0, max_steps, solver, controller,
                       adjoint, throw)
@@ -245,7 +246,7 @@ def _ensemble_filter_jit(model, V0, acc, x0, t1, ts, derail_limit, tail, yq_limi
 
 def _ensemble_jit(*args):
     with contextlib.nullcontext() if args[-1] else _checks_as_nan():  # args[-1]: throw
-        return _ensemble_filter_jit(*args)
+        return _ensemble_stored(*args)
 
 
 @eqx.filter_jit

@@ -42,6 +42,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..core.cache import stored_jit
 from ..core.checks import host, is_concrete
 from ..core._custom_types import Array, ArrayLike
 from ..core.interpolation import centred_slopes, hermite, locate
@@ -342,7 +343,7 @@ def _pair(x):
 _CHUNK = 32  # shifts solved per compiled call: tables of any length reuse one compilation
 
 
-@eqx.filter_jit
+@stored_jit
 def _solve_chunk(wheel, rail, pl, y, n_grid, iterations, separation):
     return jax.vmap(lambda yy: _solve_one(wheel, rail, pl, yy, n_grid, iterations, separation))(y)
 

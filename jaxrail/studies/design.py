@@ -34,6 +34,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
+from ..core.cache import stored_jit
 from .box import (TuneHistory, _apply, _check_start, _random_starts, _setup, _speed_fn, _weighted,
                   default_bounds, optimizer_update)
 from .search import maximize_critical_speed
@@ -88,12 +89,12 @@ def _project(f, grad, f_at, Z, rows, tries=12, slope=0.1):
 
 # the batch functions compile once per (speed function, free names, parameter structure), not once per call; the
 # optimizer, the projection and the search all evaluate through these two
-@eqx.filter_jit
+@stored_jit
 def _f_grad_b(fn, p0, free, mp, log_target, Z):
     return jax.vmap(jax.value_and_grad(lambda z: _f(fn, p0, free, mp, log_target, z)))(Z)
 
 
-@eqx.filter_jit
+@stored_jit
 def _f_value_b(fn, p0, free, mp, log_target, Z):
     return jax.vmap(lambda z: _f(fn, p0, free, mp, log_target, z))(Z)
 

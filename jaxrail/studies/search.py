@@ -15,6 +15,7 @@ import numpy as np
 import optax
 import optimistix as optx
 
+from ..core.cache import stored_jit
 from .box import TuneHistory, _apply, _check_start, _random_starts, _setup, _speed_fn, optimizer_update
 from .params import _check_name, param_names, set_param
 
@@ -165,7 +166,7 @@ def _residual(x, args):
     return sign * (fn(set_param(p, name, x)) - tgt)
 
 
-@eqx.filter_jit
+@stored_jit
 def _solve_parameter(fn, name, p0, target, lo, hi, rtol, throw, sign):
     # the residual is oriented to increase along the bracket, so the bisection needs no "detect" pass: that pass
     # would trace the speed function twice more and add a host callback (no persistent compilation cache)

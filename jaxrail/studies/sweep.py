@@ -26,11 +26,11 @@ import time
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..core.cache import stored_jit
 from ..core.results import RESULT
 from .params import _check_name, param_names, set_param
 from .progress import progress_bar
@@ -69,7 +69,7 @@ def _resolve_devices(devices):
     return devices
 
 
-@eqx.filter_jit
+@stored_jit
 def _evaluate(fn, p0, names, keyword, coords, failed):
     def one(x):
         p = p0
