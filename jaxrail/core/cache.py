@@ -185,10 +185,13 @@ def _pickled(obj) -> bytes:
 
 
 def _weakly_typed(x):
-    """``x`` as a weakly typed array (what a Python scalar gives): serialized programs do not keep weak types."""
-    from jax._src.lax import lax as lax_internal
-
-    return lax_internal._convert_element_type(x, x.dtype, weak_type=True)
+    """``x`` as a weakly typed array (what a Python scalar gives): serialized programs do not keep weak types.
+    JAX has no public function for this; without its internal one the array stays strongly typed (same values)."""
+    try:
+        from jax._src.lax.lax import _convert_element_type
+    except ImportError:
+        return x
+    return _convert_element_type(x, x.dtype, weak_type=True)
 
 
 class _Stored:
