@@ -194,6 +194,12 @@ def _weakly_typed(x):
     return _convert_element_type(x, x.dtype, weak_type=True)
 
 
+def _merged(is_array, arrays, static):
+    """The leaves of a call or an output: ``arrays`` in the places ``is_array`` marks, ``static`` elsewhere."""
+    it = iter(arrays)
+    return [next(it) if a else s for a, s in zip(is_array, static)]
+
+
 class _Stored:
     """A program read back or just exported: ``jax.jit`` of the exported call, and how to rebuild its output."""
 
@@ -209,8 +215,7 @@ class _Stored:
     def __call__(self, dynamic):
         import jax
 
-        out = iter(self.call(*dynamic))
-        leaves = [next(out) if a else s for a, s in zip(self.out_is_array, self.out_static)]
+        leaves = _merged(self.out_is_array, self.call(*dynamic), self.out_static)
         return jax.tree_util.tree_unflatten(self.out_tree, leaves)
 
 
@@ -263,6 +268,7 @@ class stored_jit:  # noqa: N801  (a decorator, named like the function decorator
         return self._filter_jit(*args, **kwargs)
 
     def __call__(self, *args, **kwargs):
+        import equinox as eqx
         import jax
         import numpy as np
 
@@ -270,7 +276,7 @@ class stored_jit:  # noqa: N801  (a decorator, named like the function decorator
         if not root or jax.device_count() > 1:
             return self._plain(*args, **kwargs)
         leaves, treedef = jax.tree_util.tree_flatten((args, kwargs))
-        is_array = tuple(isinstance(x, (jax.Array, np.ndarray, np.generic)) for x in leaves)
+        is_array = tuple(map(eqx.is_array, leaves))  # filter_jit's split: arrays are traced, the rest is static
         dynamic = [x for x, a in zip(leaves, is_array) if a]
         if any(isinstance(x, jax.core.Tracer) for x in dynamic):
             return self._plain(*args, **kwargs)
@@ -295,6 +301,7 @@ class stored_jit:  # noqa: N801  (a decorator, named like the function decorator
         """The stored program of this call (read back, or traced and written now), or False: use filter_jit."""
         import pickle
 
+        import equinox as eqx
         import jax
 
         try:
@@ -315,11 +322,9 @@ class stored_jit:  # noqa: N801  (a decorator, named like the function decorator
         out = {}
 
         def flat(*dyn):
-            it = iter(dyn)
-            args, kwargs = jax.tree_util.tree_unflatten(treedef, [next(it) if a else s
-                                                                    for a, s in zip(is_array, static)])
+            args, kwargs = jax.tree_util.tree_unflatten(treedef, _merged(is_array, dyn, static))
             leaves, out["out_tree"] = jax.tree_util.tree_flatten(self._fn(*args, **kwargs))
-            out["out_is_array"] = tuple(isinstance(x, jax.Array) for x in leaves)
+            out["out_is_array"] = tuple(map(eqx.is_array, leaves))
             out["out_static"] = tuple(None if a else x for x, a in zip(leaves, out["out_is_array"]))
             arrays = [x for x, a in zip(leaves, out["out_is_array"]) if a]
             out["out_weak"] = tuple(bool(getattr(x, "weak_type", False)) for x in arrays)
