@@ -215,6 +215,21 @@ def test_table_interpolation(circles_table):
     assert np.allclose(np.asarray(t.at(mid[::4]).delta_r), ref, atol=1e-9)
 
 
+def test_traced_table_equals_the_concrete_one(circles_table):
+    # inside jax.jit the chunks of shifts run as one loop (34 shifts with the centred one: two chunks, padded),
+    # outside as separate calls: the same arithmetic, so equal to rounding (1e-15 m, 1e-13 rad)
+    w, r = prof.circular_wheel(tread_radius=0.5), prof.circular_rail(head_radius=0.3)
+    traced = jax.jit(lambda y: geo.contact_table(w, r, y=y, gauge=GAUGE, rail_inclination=CANT,
+                                                 rolling_radius=R0))(circles_table.y)
+    for name in ("delta_r", "r_left", "r_right", "height", "contact_u_left"):
+        assert np.allclose(np.asarray(getattr(traced, name)), np.asarray(getattr(circles_table, name)),
+                           rtol=0, atol=1e-15), name
+    for name in ("gamma_left", "gamma_right", "roll"):
+        assert np.allclose(np.asarray(getattr(traced, name)), np.asarray(getattr(circles_table, name)),
+                           rtol=0, atol=1e-13), name
+    assert traced.y.shape == circles_table.y.shape
+
+
 def test_gradient_with_respect_to_profile_parameter():
     r = prof.circular_rail(0.3)
 

@@ -352,10 +352,16 @@ def _solve_all(wheel, rail, pl, y, n_grid, iterations, separation):
     n = y.shape[0]
     m = -(-n // _CHUNK) * _CHUNK
     yp = jnp.concatenate([y, jnp.broadcast_to(y[-1:], (m - n,))])
+    if not is_concrete(wheel, rail, pl, y):
+        # traced (inside the caller's jit, jvp, grad or vmap): the chunks are the iterations of one loop, so the
+        # caller's program holds a single copy of the solver whatever the number of shifts (XLA would inline one
+        # copy per chunk, each costing compile time and memory for the loaded program)
+        out = jax.lax.map(lambda yc: _solve_chunk(wheel, rail, pl, yc, n_grid, iterations, separation),
+                          yp.reshape(-1, _CHUNK))
+        return jax.tree_util.tree_map(lambda a: a.reshape(-1, *a.shape[2:])[:n], out)
     parts = [_solve_chunk(wheel, rail, pl, yp[i:i + _CHUNK], n_grid, iterations, separation)
              for i in range(0, m, _CHUNK)]
-    out = jax.tree_util.tree_map(lambda *a: jnp.concatenate(a)[:n], *parts)
-    return out
+    return jax.tree_util.tree_map(lambda *a: jnp.concatenate(a)[:n], *parts)
 
 
 def contact_geometry(wheel: AbstractWheelProfile, rail: AbstractRailProfile, y: ArrayLike, *,
