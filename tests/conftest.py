@@ -1,6 +1,7 @@
 import ctypes
 import ctypes.util
 import gc
+import os
 
 import jaxrail  # noqa: F401  (first: its XLA flags and cache settings apply before JAX's backend starts)
 import jax
@@ -10,21 +11,44 @@ jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_numpy_dtype_promotion", "strict")
 
 
+# resident memory [bytes] above which a test worker drops its compiled programs between two tests of a module:
+# a loaded CPU program of the contact solver or a vehicle model takes 0.1-0.3 GB, so a module that builds many keeps
+# growing until its end; with two workers, the suite then stays under 3 GB in all
+_WORKER_BUDGET = 1.2e9
+
+
 @pytest.fixture(autouse=True, scope="module")
 def _release_compiled_programs():
     """Drop the in-memory compiled programs after each test module, so that the suite's memory stays flat; a later
     module that needs one again reads it from JAX's persistent compilation cache on disk instead of compiling."""
     yield
+    _release()
+
+
+@pytest.fixture(autouse=True)
+def _trim_after_each_test():
+    """The same heap trim after every test: compilation's temporary memory goes back to the system at once. A
+    worker above :data:`_WORKER_BUDGET` also drops its compiled programs (the module's later tests reload them from
+    the persistent cache)."""
+    yield
+    _trim_heap()
+    if _resident_bytes() > _WORKER_BUDGET:
+        _release()
+
+
+def _release():
     jax.clear_caches()
     gc.collect()
     _trim_heap()
 
 
-@pytest.fixture(autouse=True)
-def _trim_after_each_test():
-    """The same heap trim after every test: compilation's temporary memory goes back to the system at once."""
-    yield
-    _trim_heap()
+def _resident_bytes():
+    """This process's resident memory [bytes] (Linux ``/proc``; 0 elsewhere, where nothing extra is released)."""
+    try:
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * _PAGE
+    except (OSError, ValueError, IndexError):
+        return 0
 
 
 def _trim_heap():
@@ -34,6 +58,8 @@ def _trim_heap():
     if trim is not None:
         trim(0)
 
+
+_PAGE = os.sysconf("SC_PAGE_SIZE") if hasattr(os, "sysconf") else 4096
 
 try:
     _LIBC = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
