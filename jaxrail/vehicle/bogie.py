@@ -27,61 +27,22 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..core._custom_types import Array
-from ..core.checks import as_array, is_concrete, require
-from .vehicle import GRAVITY, _host
+from ..core.checks import as_array
+from .display import vehicle_repr
+from .fields import BOGIE_VEHICLE_FIELDS, REQUIRED
+from .validation import check_bogie_vehicle
+from .vehicle import GRAVITY
 
 __all__ = ["BogieVehicle", "BOGIE_FIELDS", "PER_AXLE_BOGIE_FIELDS"]
 
-# name: (unit, meaning, rule); rule: "+" > 0, "0+" >= 0, "x" any finite, "inf" > 0 or inf (rho0_wheel),
-# "pos" an array of positions (finite), "nu" Poisson's ratio in [0, 0.5]
-BOGIE_FIELDS = {
-    "body_mass": ("kg", "body mass", "+"),
-    "body_roll_inertia": ("kg m^2", "body roll inertia about its centre of mass", "+"),
-    "body_yaw_inertia": ("kg m^2", "body yaw inertia about its centre of mass", "+"),
-    "body_cg_height": ("m", "height of the body's centre of mass above the rail top", "+"),
-    "bogie_positions": ("m", "longitudinal positions of the bogie centres from the body's centre of mass", "pos"),
-    "bogie_mass": ("kg", "bogie frame mass", "+"),
-    "bogie_yaw_inertia": ("kg m^2", "bogie frame yaw inertia", "+"),
-    "bogie_axle_positions": ("m", "axle positions in each bogie, from the bogie centre", "pos"),
-    "wheelset_mass": ("kg", "wheelset mass", "+"),
-    "wheelset_yaw_inertia": ("kg m^2", "wheelset yaw inertia", "+"),
-    "primary_longitudinal_stiffness": ("N/m", "primary longitudinal stiffness per axle box", "0+"),
-    "primary_lateral_stiffness": ("N/m", "primary lateral stiffness per axle box", "0+"),
-    "primary_vertical_stiffness": ("N/m", "primary vertical stiffness per axle box", "+"),
-    "primary_longitudinal_damping": ("N s/m", "primary longitudinal damping per axle box", "0+"),
-    "primary_lateral_damping": ("N s/m", "primary lateral damping per axle box", "0+"),
-    "primary_vertical_damping": ("N s/m", "primary vertical damping per axle box", "0+"),
-    "primary_half_spacing": ("m", "half the lateral spacing of the primary longitudinal springs", "+"),
-    "primary_vertical_half_spacing": ("m", "half the lateral spacing of the primary vertical springs", "+"),
-    "secondary_lateral_stiffness": ("N/m", "secondary lateral stiffness per bogie side", "0+"),
-    "secondary_lateral_damping": ("N s/m", "secondary lateral damping per bogie side", "0+"),
-    "secondary_vertical_stiffness": ("N/m", "secondary vertical stiffness per bogie side", "+"),
-    "secondary_vertical_damping": ("N s/m", "secondary vertical damping per bogie side", "0+"),
-    "secondary_half_spacing": ("m", "half the lateral spacing of the secondary vertical springs", "+"),
-    "secondary_height": ("m", "height of the secondary springs above the rail top", "+"),
-    "secondary_yaw_stiffness": ("N m/rad", "secondary yaw stiffness between body and bogie, per bogie", "0+"),
-    "anti_roll_stiffness": ("N m/rad", "anti-roll bar between body and bogie, per bogie (0: none)", "0+"),
-    "yaw_damper_rate": ("N s/m", "yaw damper rate, per damper (two per bogie; 0: none)", "0+"),
-    "yaw_damper_stiffness": ("N/m", "stiffness in series with each yaw damper", "+"),
-    "yaw_damper_half_spacing": ("m", "half the lateral spacing of the yaw dampers", "+"),
-    "rolling_radius": ("m", "wheel rolling radius", "+"),
-    "contact_half_distance": ("m", "half the distance between the nominal contact points", "+"),
-    "gamma0": ("rad", "central contact angle", "+"),
-    "rho0": ("m", "rail-head transverse radius at the contact point", "+"),
-    "rho0_wheel": ("m", "wheel-tread transverse radius (inf for a cone)", "inf"),
-    "young_modulus": ("Pa", "Young's modulus", "+"),
-    "poisson": ("-", "Poisson's ratio", "nu"),
-    "friction": ("-", "friction coefficient", "+"),
-    "half_clearance": ("m", "half the lateral play of a wheelset in the track (flange clearance)", "+"),
-}
+#: name: (unit, meaning, rule) of every field; the whole table (default, per axle) is
+#: :data:`jaxrail.vehicle.fields.BOGIE_VEHICLE_FIELDS`, whose module docstring lists the rules
+BOGIE_FIELDS = {k: (f.unit, f.meaning, f.rule) for k, f in BOGIE_VEHICLE_FIELDS.items()}
 
 #: fields that may have one value per axle (shape ``(n_axles,)``) instead of one number for all axles
-PER_AXLE_BOGIE_FIELDS = tuple(k for k in BOGIE_FIELDS if k.startswith("primary_"))
+PER_AXLE_BOGIE_FIELDS = tuple(k for k, f in BOGIE_VEHICLE_FIELDS.items() if f.shape == "axle")
 
-_DEFAULTS = {"young_modulus": 2.1e11, "poisson": 0.28, "friction": 0.3, "half_clearance": 0.007,
-             "anti_roll_stiffness": 0.0, "yaw_damper_rate": 0.0, "yaw_damper_stiffness": 1.0e7,
-             "primary_longitudinal_damping": 0.0, "primary_lateral_damping": 0.0, "primary_vertical_damping": 0.0,
-             "secondary_lateral_damping": 0.0, "secondary_vertical_damping": 0.0, "secondary_yaw_stiffness": 0.0}
+_DEFAULTS = {k: f.default for k, f in BOGIE_VEHICLE_FIELDS.items() if f.default is not REQUIRED}
 
 
 class BogieVehicle(eqx.Module):
@@ -186,30 +147,11 @@ class BogieVehicle(eqx.Module):
             setattr(self, name, x)
 
     def __check_init__(self):
-        for name, (unit, meaning, rule) in BOGIE_FIELDS.items():
-            x = _host(getattr(self, name))
-            if not is_concrete(x):
-                continue
-            if rule == "inf":
-                require(~np.isnan(x) & (x > 0), f"BogieVehicle: {name} must be > 0 [{unit}] or inf ({meaning})",
-                        got=x)
-                continue
-            require(np.isfinite(x), f"BogieVehicle: {name} must be a finite number [{unit}] ({meaning})", got=x)
-            if rule == "+":
-                require(x > 0, f"BogieVehicle: {name} must be > 0 [{unit}] ({meaning})", got=x)
-            elif rule == "0+":
-                require(x >= 0, f"BogieVehicle: {name} must be >= 0 [{unit}] ({meaning}; 0: none)", got=x)
-            elif rule == "nu":
-                require((x >= 0) & (x <= 0.5), f"BogieVehicle: {name} must lie in [0, 0.5]", got=x)
-        for name in ("bogie_positions", "bogie_axle_positions"):
-            x = _host(getattr(self, name))
-            if is_concrete(x) and x.shape[0] > 1:
-                require(np.min(np.abs(x[:, None] - x[None, :]) + np.eye(x.shape[0]) * 1e9) > 0,
-                        f"BogieVehicle: the {name} must differ from one another [m]", got=x)
-        rw, r0 = _host(self.rho0_wheel), _host(self.rho0)
-        if is_concrete(rw, r0):
-            require(rw > r0, "BogieVehicle: rho0_wheel must exceed rho0 (a conformal hollow tread, or inf for a cone)",
-                    got=rw)
+        # the rules of BOGIE_VEHICLE_FIELDS, distinct positions, rho0_wheel > rho0 (traced leaves skipped)
+        check_bogie_vehicle(self)
+
+    def __repr__(self):
+        return vehicle_repr(self, BOGIE_VEHICLE_FIELDS)
 
     # -- structure and derived quantities -----------------------------------------------------------------------
     @property

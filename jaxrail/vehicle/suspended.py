@@ -13,19 +13,17 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..core._custom_types import Array
-from ..core.checks import as_array, is_concrete, require
-from .vehicle import Vehicle, _host
+from ..core.checks import as_array, is_concrete
+from .display import vehicle_repr
+from .fields import SUSPENDED_FIELDS
+from .validation import check_suspension
+from .vehicle import Vehicle
 
 __all__ = ["SuspendedVehicle", "PRIMARY_FIELDS"]
 
-#: the primary-suspension fields of :class:`SuspendedVehicle` (one value per axle; a scalar is broadcast), units
-PRIMARY_FIELDS = {
-    "primary_longitudinal_stiffness": "N/m",
-    "primary_lateral_stiffness": "N/m",
-    "primary_longitudinal_damping": "N s/m",
-    "primary_lateral_damping": "N s/m",
-    "primary_half_spacing": "m",
-}
+#: the primary-suspension fields of :class:`SuspendedVehicle` (one value per axle; a scalar is broadcast), units;
+#: the whole table (meaning, rule, default) is :data:`jaxrail.vehicle.fields.SUSPENDED_FIELDS`
+PRIMARY_FIELDS = {k: f.unit for k, f in SUSPENDED_FIELDS.items()}
 
 
 class SuspendedVehicle(eqx.Module):
@@ -87,17 +85,11 @@ class SuspendedVehicle(eqx.Module):
             setattr(self, name, x)
 
     def __check_init__(self):
-        for name, unit in PRIMARY_FIELDS.items():
-            x = _host(getattr(self, name))
-            if not is_concrete(x):
-                continue
-            require(np.isfinite(x), f"SuspendedVehicle: {name} must be a finite number [{unit}], got {x} (the "
-                    "rigidly guided limit is the frame Vehicle itself, with jr.FirstOrderModel).")
-            if name == "primary_half_spacing":
-                require(x > 0, f"SuspendedVehicle: {name} must be > 0 [{unit}], got {x}.")
-            else:
-                require(x >= 0, f"SuspendedVehicle: {name} must be >= 0 [{unit}], got {x} (0: no spring or damper "
-                        "in that direction).")
+        # the rules of SUSPENDED_FIELDS (the frame was checked when it was built)
+        check_suspension(self)
+
+    def __repr__(self):
+        return vehicle_repr(self, SUSPENDED_FIELDS, first=f"frame={self.frame!r}")
 
     @property
     def n_axles(self) -> int:

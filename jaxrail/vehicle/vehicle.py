@@ -7,47 +7,28 @@ to change.
 
 from __future__ import annotations
 
-import math
-
 import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 
-from ..core.checks import as_array, is_concrete, require
+from ..core.checks import as_array, is_concrete
 from ..core._custom_types import Array
+from .fields import REQUIRED, VEHICLE_FIELDS
+from .display import vehicle_repr
+from .validation import check_frame_vehicle
 
 __all__ = ["Vehicle", "GRAVITY", "DEFAULTS", "PER_AXLE_FIELDS", "INFINITE_ALLOWED"]
 
 GRAVITY = 9.81  #: gravitational acceleration g [m/s^2] used throughout (the report's g)
 
 #: fields that may be left out, with their values (``wheel_loads = None``: from force and moment balance)
-DEFAULTS = {
-    "young_modulus": 2.1e11,
-    "poisson": 0.28,
-    "friction": 0.3,
-    "half_clearance": 0.007,
-    "track_lateral_stiffness": math.inf,
-    "body_cg_offset": 0.0,
-    "body_roll_yaw_product": 0.0,
-    "wheel_loads": None,
-}
+DEFAULTS = {k: f.default for k, f in VEHICLE_FIELDS.items() if f.default is not REQUIRED}
 
 #: fields that may be ``inf``, and what ``inf`` means; every other field must be finite
-INFINITE_ALLOWED = {
-    "rho0_wheel": "inf: a conical tread",
-    "track_lateral_stiffness": "inf: a rigid track",
-}
+INFINITE_ALLOWED = {k: f.inf for k, f in VEHICLE_FIELDS.items() if f.rule == "+inf"}
 
 #: fields with one value per axle (a scalar is broadcast to all axles); axle_positions and wheel_loads are lists
-PER_AXLE_FIELDS = (
-    "wheelset_mass",
-    "wheelset_roll_inertia",
-    "wheelset_spin_inertia",
-    "wheelset_yaw_inertia",
-    "spring_rate",
-    "damper_rate",
-    "suspension_half_track",
-)
+PER_AXLE_FIELDS = tuple(k for k, f in VEHICLE_FIELDS.items() if f.shape == "axle" and k != "wheel_loads")
 
 
 def _host(x):
@@ -174,95 +155,12 @@ class Vehicle(eqx.Module):
             setattr(self, name, values[name])
 
     def __check_init__(self):
-        positive = (
-            ("body_mass", "kg"),
-            ("body_roll_inertia", "kg m^2"),
-            ("body_pitch_inertia", "kg m^2"),
-            ("body_yaw_inertia", "kg m^2"),
-            ("wheelset_mass", "kg"),
-            ("wheelset_roll_inertia", "kg m^2"),
-            ("wheelset_spin_inertia", "kg m^2"),
-            ("wheelset_yaw_inertia", "kg m^2"),
-            ("spring_rate", "N/m"),
-            ("suspension_half_track", "m"),
-            ("contact_half_distance", "m"),
-            ("rolling_radius", "m"),
-            ("rho0", "m"),
-            ("young_modulus", "Pa"),
-            ("friction", "-"),
-            ("half_clearance", "m"),
-            ("track_lateral_stiffness", "N/m"),
-        )
-        # the checks run on numpy copies of concrete leaves (no JAX dispatch); traced leaves are skipped by require
-        v = {name: _host(getattr(self, name)) for name in self.__dataclass_fields__}
-        for name in self.__dataclass_fields__:  # first, so that the message names the field given, not a consequence
-            x = v[name]
-            if not is_concrete(x):
-                continue
-            if name in INFINITE_ALLOWED:
-                require(~np.isnan(x) & (x != -np.inf), f"Vehicle: {name} must be a number or inf "
-                        f"({INFINITE_ALLOWED[name]}), got {x}.")
-            else:
-                require(np.isfinite(x), f"Vehicle: {name} must be a finite number (SI units), got {x}.")
-        for name, unit in positive:
-            x = v[name]
-            require(x > 0, f"Vehicle: {name} must be > 0 [{unit}], got {x}.")
-        require(v["damper_rate"] >= 0, f"Vehicle: damper_rate must be >= 0 [N s/m], got {v['damper_rate']}.")
-        require(v["cg_height"] >= 0, f"Vehicle: cg_height must be >= 0 [m], got {v['cg_height']}.")
-        require(
-            (v["poisson"] >= 0) & (v["poisson"] < 0.5),
-            f"Vehicle: poisson must be in [0, 0.5), got {v['poisson']}.",
-        )
-        require(
-            (v["gamma0"] > 0) & (v["gamma0"] < 0.5 * math.pi),
-            f"Vehicle: gamma0 must be in (0, pi/2) rad, got {v['gamma0']}: at gamma0 = 0 the wheelset has no "
-            "conicity, the reference length ell of (54,25) is infinite and the linear model has no hunting mode. "
-            "Give the central contact angle of the profiles (e.g. from jr.vehicle_with_profiles).",
-        )
-        require(
-            v["body_roll_yaw_product"] ** 2 < v["body_roll_inertia"] * v["body_yaw_inertia"],
-            "Vehicle: the body's inertia tensor is not positive definite: body_roll_yaw_product^2 = "
-            f"{v['body_roll_yaw_product'] ** 2} kg^2 m^4 >= body_roll_inertia * body_yaw_inertia = "
-            f"{v['body_roll_inertia'] * v['body_yaw_inertia']} kg^2 m^4. Reduce body_roll_yaw_product.",
-        )
-        require(
-            v["rho0_wheel"] > v["rho0"],
-            "Vehicle: the wheel-tread transverse radius rho0_wheel (rho0*) must exceed the rail-head radius rho0 "
-            f"(got rho0*={v['rho0_wheel']} m <= rho0={v['rho0']} m): the gravitational stiffness C of (54,21) "
-            "would be infinite or negative. Use a hollow tread radius larger than the rail radius (inf for a cone).",
-        )
-        ell_cb2_c = (v["spring_rate"] * v["suspension_half_track"] ** 2).sum()
-        Go_h = GRAVITY * v["body_mass"] * v["cg_height"]
-        require(
-            ell_cb2_c > Go_h,
-            "Vehicle: the body is statically unstable in roll: sum(c_i b_i^2) = "
-            f"{ell_cb2_c} N m <= G_o h = {Go_h} N m (53,4). Stiffen the springs, widen suspension_half_track or "
-            "lower cg_height.",
-        )
-        ell_ca2_c = (v["spring_rate"] * v["axle_positions"] ** 2).sum()
-        require(
-            ell_ca2_c > Go_h,
-            "Vehicle: the body is statically unstable in pitch: sum(c_i a_i^2) = "
-            f"{ell_ca2_c} N m <= G_o h = {Go_h} N m (53,4). Stiffen the springs or lengthen the wheelbase.",
-        )
-        moment = v["body_mass"] * v["body_cg_offset"] + (v["wheelset_mass"] * v["axle_positions"]).sum()
-        scale = (v["body_mass"] + v["wheelset_mass"].sum()) * (abs(v["axle_positions"]).max() + 1.0)
-        require(
-            abs(moment) <= 1e-9 * scale,
-            "Vehicle: axle_positions and body_cg_offset must be measured from the vehicle's centre of mass: "
-            f"m_o a_o + sum(m_i a_i) = {moment} kg m, not 0 (44,5a).",
-        )
-        require(
-            v["wheel_loads"] > 0,
-            f"Vehicle: wheel_loads must be > 0 [N], got {v['wheel_loads']} (when not given, they follow from the "
-            "force and moment balance over axle_positions: every axle must carry load).",
-        )
-        G = GRAVITY * (v["body_mass"] + v["wheelset_mass"].sum())
-        require(
-            abs(2 * v["wheel_loads"].sum() - G) <= 1e-6 * G,
-            f"Vehicle: the wheel loads must carry the weight: 2 sum(Q_oi) = {2 * v['wheel_loads'].sum()} N, "
-            f"weight G = {G} N.",
-        )
+        # the rules of VEHICLE_FIELDS, then the preconditions that join fields; on numpy copies of the concrete
+        # leaves (no JAX dispatch), traced leaves skipped
+        check_frame_vehicle(self)
+
+    def __repr__(self):
+        return vehicle_repr(self, VEHICLE_FIELDS)
 
     @property
     def n_axles(self) -> int:
