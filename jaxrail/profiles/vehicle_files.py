@@ -26,6 +26,28 @@ def _kind_for(file: str, key: str):
     return None if ext in ("", ".prw", ".prr", ".whl", ".ban") else key
 
 
+def read_vehicle_profiles(profiles: dict):
+    """``(wheel, rail)``: the profiles a vehicle file's ``[profiles]`` section names, read and checked.
+
+    ``profiles``: ``{"wheel", "rail", ...}`` as :func:`jaxrail.vehicle.io.read_vehicle_file` returns it (built-in
+    names or file paths). Raises ``ValueError`` naming the key for an unreadable profile or a wheel given as a rail.
+
+    Example:
+        >>> wheel, rail = read_vehicle_profiles({"wheel": "S1002", "rail": "UIC60"})
+    """
+    chosen = {}
+    for key, cls in (("wheel", AbstractWheelProfile), ("rail", AbstractRailProfile)):
+        try:
+            chosen[key] = read(profiles[key], kind=_kind_for(profiles[key], key))
+        except ValueError as err:
+            raise ValueError(f"{key}: {err}") from None
+        if not isinstance(chosen[key], cls):
+            other = "rail" if key == "wheel" else "wheel"
+            raise ValueError(f"{key} = {profiles[key]!r} is a {other} profile; give a {key} profile "
+                             "(built-in: jr.profiles.shipped()).")
+    return chosen["wheel"], chosen["rail"]
+
+
 def apply_profiles(vehicle: Vehicle, profiles: dict) -> Vehicle:
     """``vehicle`` with ``gamma0``, ``rho0``, ``rho0_wheel``, ``contact_half_distance`` and the centred
     ``rolling_radius`` from the profiles of a vehicle file's ``[profiles]`` section.

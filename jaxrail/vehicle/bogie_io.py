@@ -13,56 +13,37 @@
     rail = "UIC60"
 
 :func:`jaxrail.load_vehicle` and :func:`jaxrail.save_vehicle` read and write these files (they recognise the
-section); the checks name the key and the fix as for a :class:`Vehicle` file.
+section) with the one reader and writer of :mod:`jaxrail.vehicle.io`, which reads the keys from
+:data:`jaxrail.vehicle.fields.BOGIE_VEHICLE_FIELDS`; the checks name the key and the fix as for a
+:class:`Vehicle` file. The functions here are that reader and writer for this one section.
 """
 
 from __future__ import annotations
 
-import math
 import os
 
-import numpy as np
-
-from ..core.checks import is_concrete
-from .bogie import BOGIE_FIELDS, PER_AXLE_BOGIE_FIELDS, BogieVehicle
+from .bogie import BogieVehicle
 
 __all__ = ["SECTION", "read_bogie_fields", "bogie_from_file", "save_bogie_vehicle"]
 
 SECTION = "bogie_vehicle"
-_LISTS = ("bogie_positions", "bogie_axle_positions")
-_FROM_PROFILES = ("gamma0", "rho0", "rho0_wheel", "contact_half_distance")
 
 
-def read_bogie_fields(where, table, suggest, describe, is_number) -> dict:
-    """The checked ``[bogie_vehicle]`` keys as floats or lists of floats (``ValueError`` naming key and fix)."""
-    fields = {}
-    for key, value in table.items():
-        if key not in BOGIE_FIELDS:
-            raise ValueError(f"{where}: unknown key {key!r}{suggest(key, BOGIE_FIELDS)} (the keys are the "
-                             "jaxrail.BogieVehicle field names, SI units).")
-        unit = BOGIE_FIELDS[key][0]
-        if isinstance(value, list):
-            if key not in _LISTS and key not in PER_AXLE_BOGIE_FIELDS:
-                raise ValueError(f"{where}: {key} must be one number [{unit}], got a list.")
-            for i, v in enumerate(value):
-                if not is_number(v):
-                    raise ValueError(f"{where}: {key}[{i}] must be a number [{unit}], got {describe(v)}.")
-            fields[key] = [float(v) for v in value]
-        elif key in _LISTS:
-            raise ValueError(f"{where}: {key} must be a list of numbers [{unit}], got {describe(value)}; write e.g. "
-                             f"{key} = [9.5, -9.5].")
-        elif not is_number(value):
-            raise ValueError(f"{where}: {key} must be a number [{unit}], got {describe(value)}; write e.g. "
-                             f"{key} = 1.0.")
-        else:
-            fields[key] = float(value)
-    return fields
+def read_bogie_fields(where, table, suggest=None, describe=None, is_number=None) -> dict:
+    """The checked ``[bogie_vehicle]`` keys ``table`` as floats or lists of floats (``ValueError`` naming key and
+    fix); ``where`` names the file and section in the messages. The last three arguments are not used (the
+    reader's own helpers do their work)."""
+    from .io import read_section
+
+    nb, na = table.get("bogie_positions"), table.get("bogie_axle_positions")
+    n = len(nb) * len(na) if isinstance(nb, list) and isinstance(na, list) else -1
+    return read_section(where, SECTION, table, n_axles=n, axles="bogie_positions x bogie_axle_positions give")
 
 
 def bogie_from_file(path, fields, profiles, apply_profiles) -> BogieVehicle:
-    """Build the vehicle (contact values from ``[profiles]`` when given)."""
+    """Build the vehicle from checked ``fields`` (contact values from ``[profiles]`` when given)."""
     if profiles:
-        given = [k for k in _FROM_PROFILES if k in fields]
+        given = [k for k in ("gamma0", "rho0", "rho0_wheel", "contact_half_distance") if k in fields]
         if given:
             raise ValueError(f"{path}: {', '.join(given)} come from the [profiles] section; remove them from "
                              f"[{SECTION}], or remove [profiles].")
@@ -77,22 +58,8 @@ def bogie_from_file(path, fields, profiles, apply_profiles) -> BogieVehicle:
         raise ValueError(f"{path}: {str(err).removeprefix('BogieVehicle: ')}") from None
 
 
-def _format(x) -> str:
-    x = float(x)
-    return ("inf" if x > 0 else "-inf") if math.isinf(x) else repr(x)
-
-
 def save_bogie_vehicle(vehicle: BogieVehicle, path, *, comment: str | None = None) -> None:
     """Write ``vehicle`` as a ``[bogie_vehicle]`` file that :func:`jaxrail.load_vehicle` reads back exactly."""
-    if not is_concrete(vehicle):
-        raise ValueError("save_vehicle: the vehicle has traced values (inside jit/vmap/grad); save a concrete one.")
-    lines = [f"# {line}" for line in (comment or "").splitlines()]
-    lines += ["# jaxrail bogie-vehicle file: SI units; keys are the jaxrail.BogieVehicle fields", "", f"[{SECTION}]"]
-    for key, (unit, meaning, _) in BOGIE_FIELDS.items():
-        x = np.asarray(getattr(vehicle, key), dtype=float)
-        if x.ndim > 1 or (x.ndim == 1 and key not in _LISTS and key not in PER_AXLE_BOGIE_FIELDS):
-            raise ValueError("save_vehicle: a batch of vehicles cannot be written to one file; save them one by one.")
-        text = _format(x) if x.ndim == 0 else "[" + ", ".join(_format(v) for v in x) + "]"
-        lines.append(f"{key} = {text}".ljust(44) + f"  # {meaning}" + ("" if unit == "-" else f" [{unit}]"))
-    with open(os.fspath(path), "w", encoding="utf-8") as fh:
-        fh.write("\n".join(lines) + "\n")
+    from .io import save_vehicle
+
+    save_vehicle(vehicle, os.fspath(path), comment=comment)
