@@ -12,24 +12,18 @@ Parameter studies on top of them, in :mod:`jaxrail.studies`: ``jr.sweep`` (chunk
 :mod:`jaxrail.plot` draws the figures.
 
 Importing jaxrail switches JAX to float64 (eigenvalues and critical speeds need it) and turns on JAX's persistent
-compilation cache in a per-user directory (``JAXRAIL_CACHE_DIR`` moves it, ``JAXRAIL_CACHE_DIR=off`` turns it off;
-see :mod:`jaxrail.core.cache`). It also selects XLA's quicker-compiling CPU kernel emitters (``XLA_FLAGS``;
-``JAXRAIL_XLA_DEFAULTS=off`` keeps XLA's defaults; see :mod:`jaxrail.core.xla`).
+compilation cache in a per-user directory (``JAXRAIL_CACHE_DIR`` moves it, ``JAXRAIL_CACHE_DIR=off`` turns it off).
+It also selects XLA's quicker-compiling CPU kernel emitters (``XLA_FLAGS``; ``JAXRAIL_XLA_DEFAULTS=off`` keeps XLA's
+defaults). All three are in :mod:`jaxrail.core.runtime`.
+
+Result codes of every analysis are the one enumeration :class:`RESULT`, in words by :func:`result_name`.
 """
 
 import typing as _typing
 
-from .core.xla import apply_xla_defaults as _apply_xla_defaults
+from .core import runtime as _runtime
 
-_apply_xla_defaults()  # before JAX creates its CPU backend
-
-import jax as _jax  # noqa: E402
-
-_jax.config.update("jax_enable_x64", True)
-
-from .core.cache import enable_compilation_cache as _enable_compilation_cache  # noqa: E402
-
-_enable_compilation_cache()
+_runtime.setup()  # XLA flags (before JAX creates its CPU backend), float64, the persistent compilation cache
 
 from . import contact as contact  # noqa: E402
 from . import examples as examples  # noqa: E402
@@ -59,7 +53,6 @@ from .models import lateral_polynomial as lateral_polynomial  # noqa: E402
 from .models import lateral_state_matrix as lateral_state_matrix  # noqa: E402
 from .models import symmetric_eigenvalues as symmetric_eigenvalues  # noqa: E402
 from .models import symmetric_matrices as symmetric_matrices  # noqa: E402
-from .analysis.critical_speed import RESULTS as RESULTS  # noqa: E402
 from .analysis.critical_speed import CriticalMode as CriticalMode  # noqa: E402
 from .analysis.critical_speed import critical_mode as critical_mode  # noqa: E402
 from .analysis.critical_speed import critical_speed as critical_speed  # noqa: E402
@@ -71,7 +64,6 @@ from .profiles.vehicle_files import load_vehicle as load_vehicle  # noqa: E402
 from .vehicle import save_vehicle as save_vehicle  # noqa: E402
 from .studies.params import get_param as get_param  # noqa: E402
 from .studies.params import set_param as set_param  # noqa: E402
-from .studies.result import STATUS as STATUS  # noqa: E402
 from .studies.result import SweepResult as SweepResult  # noqa: E402
 from .studies.result import load_sweep as load_sweep  # noqa: E402
 from .studies.sweep import sweep as sweep  # noqa: E402
@@ -80,6 +72,7 @@ from .studies.sweep import sweep as sweep  # noqa: E402
 from .geometry import CircularGeometry as CircularGeometry  # noqa: E402
 from .models.first_order import FirstOrderModel as FirstOrderModel  # noqa: E402
 from .models.suspended import SuspendedModel as SuspendedModel  # noqa: E402
+from .models.bogie import BogieModel as BogieModel  # noqa: E402
 from .models.second_order import SecondOrderModel as SecondOrderModel  # noqa: E402
 from .vehicle import SuspendedVehicle as SuspendedVehicle  # noqa: E402
 from .vehicle import BogieVehicle as BogieVehicle  # noqa: E402
@@ -88,9 +81,11 @@ from .analysis.linear_stability import linearize as linearize  # noqa: E402
 from .analysis.linear_stability import linear_critical_speed as linear_critical_speed  # noqa: E402
 from .models import AbstractVehicleModel as AbstractVehicleModel  # noqa: E402
 from .models import Diagnostics as Diagnostics  # noqa: E402
+from .models import AbstractWheelRailModel as AbstractWheelRailModel  # noqa: E402
+from .models import SolverArgs as SolverArgs  # noqa: E402
 from .core import RESULT as RESULT  # noqa: E402
 from .core import result_name as result_name  # noqa: E402
-from .models.first_order import nadal_limit as nadal_limit  # noqa: E402
+from .models.wheel_rail import nadal_limit as nadal_limit  # noqa: E402
 
 from .core.version import __version__ as __version__  # noqa: E402
 
@@ -104,7 +99,6 @@ _LAZY = {
     "maximize_critical_speed": ".studies.search",
     "solve_parameter": ".studies.search",
     "Simulation": ".analysis.simulation",
-    "SimulationResult": ".analysis.simulation",
     "ensemble": ".analysis.simulation",
     "simulate": ".analysis.simulation",
     "stack_models": ".analysis.simulation",
@@ -117,14 +111,28 @@ _LAZY = {
 if _typing.TYPE_CHECKING:  # for type checkers and editors: the names above, as if imported here
     from .analysis.bifurcation import BifurcationDiagram, RampDown  # noqa: F401
     from .analysis.bifurcation import bifurcation_diagram, ramp_down_critical_speed  # noqa: F401
-    from .analysis.simulation import Simulation, SimulationResult, ensemble, simulate, stack_models  # noqa: F401
+    from .analysis.simulation import Simulation, ensemble, simulate, stack_models  # noqa: F401
     from .studies.design import TuneHistory, UnreachableTargetError, tune  # noqa: F401
     from .studies.search import maximize_critical_speed, solve_parameter  # noqa: F401
+
+
+# Old names of the one result enumeration RESULT: served with a DeprecationWarning.
+_DEPRECATED = {
+    "RESULTS": (".analysis.critical_speed", "_RESULTS", "jaxrail.RESULT (RESULTS.crossing is RESULT.ok)"),
+    "STATUS": (".studies.result", "_STATUS", "jaxrail.RESULT (STATUS.nan is RESULT.nonfinite)"),
+    "SimulationResult": (".analysis.simulation", "_SimulationResult", "jaxrail.RESULT (OK is RESULT.ok, ...)"),
+}
 
 
 def __getattr__(name):
     import importlib
 
+    if name in _DEPRECATED:
+        import warnings
+
+        module, attr, use = _DEPRECATED[name]
+        warnings.warn(f"jaxrail.{name} is deprecated; use {use}.", DeprecationWarning, stacklevel=2)
+        return getattr(importlib.import_module(module, __name__), attr)
     if name in _LAZY:
         value = getattr(importlib.import_module(_LAZY[name], __name__), name)
         globals()[name] = value  # later look-ups are plain attribute access

@@ -91,19 +91,13 @@ def _report_program():
 def _critical_speed_report(veh) -> dict:
     import numpy as np
 
-    from .analysis.critical_speed import RESULTS
+    from .core.results import result_name
 
     out = _report_program()(veh)
     C, A, Gamma, m_psi, m_phi, m_vphi, k_phi, W, ell = (float(x) for x in out[:9])
     kappa = np.asarray(out[9])
     Vc, omega, wavelength = float(out[10]), float(out[11]), float(out[12])
     result = int(out[13])
-    names = {
-        RESULTS.crossing: "crossing",
-        RESULTS.stable: "stable at every speed",
-        RESULTS.unstable_at_low_speed: "unstable at vanishing speed",
-        RESULTS.failed: "failed",
-    }
     return {
         "groups": {
             "C": C,
@@ -128,7 +122,7 @@ def _critical_speed_report(veh) -> dict:
             "wavelength_m": wavelength * ell if math.isfinite(omega) else None,
             "wavelength_over_klingel": wavelength / (2 * math.pi) if math.isfinite(omega) else None,
         },
-        "result": names[result],
+        "result": result_name(result, context="critical_speed"),
     }
 
 

@@ -67,7 +67,7 @@ def test_stable_at_every_speed_decided_exactly():
     # Roll decoupled and (Gamma + m_psi)^2 < C^2 (A Gamma - m_psi)^2: no crossing at any V.
     d = dict(C=5.0, A=1.0, Gamma=0.3, m_psi=0.05, m_phi=1.0, m_vphi=0.0, k_phi=0.3)
     assert float(jr.critical_speed(_p(d))) == np.inf
-    assert jr.critical_mode(_p(d)).result == jr.RESULTS.stable
+    assert jr.critical_mode(_p(d)).result == jr.RESULT.stable
     for V in (1e-2, 1.0, 1e2, 1e5):  # spot checks only; the decision itself uses no scan
         assert max_real_part(d, V) < 0
 

@@ -18,7 +18,7 @@ def _envelope(y, ts, lo, hi):
 def test_simulate_contract():
     model = jr.FirstOrderModel(jr.examples.two_axle(), creep=jr.contact.Chartet(mu=0.3))
     sol = jr.simulate(model, speed=30.0, t1=5.0, y0_lateral=0.003)
-    assert int(sol.result) == jr.SimulationResult.OK, sol.message()
+    assert int(sol.result) == jr.RESULT.ok, sol.message()
     assert sol.ts.shape == (501,) and sol.states.shape == (501, 10) and sol.y.shape == (501, 2)
     # 30 m/s is far below the linear critical speed (~83 m/s): the 3 mm offset dies out
     assert float(sol.amplitude) < 1e-4  # m, vs 3 mm initially
@@ -51,8 +51,8 @@ def test_ensemble_keeps_other_runs_when_one_derails_and_sweeps_parameters():
     models = jr.stack_models([ok, bad])
     out = jr.ensemble(models, jnp.array([30.0, 30.0]), t1=3.0, batched_model=True)
     res = np.asarray(out.result)
-    assert res[1] == jr.SimulationResult.DERAILED  # a 30 mm kick over 4 m: the wheelset leaves the rails
-    assert res[0] in (jr.SimulationResult.OK, jr.SimulationResult.NADAL)
+    assert res[1] == jr.RESULT.derailed  # a 30 mm kick over 4 m: the wheelset leaves the rails
+    assert res[0] in (jr.RESULT.ok, jr.RESULT.nadal)
     assert np.isfinite(float(out.amplitude[0])) and np.all(np.isfinite(np.asarray(out.y[0])))
 
 

@@ -55,13 +55,13 @@ def test_pytree_outputs_are_named():
 
 
 def test_failed_points_are_marked_not_dropped():
-    # A = -0.9 with C = 1.5 violates 1 + A C^2 > 0: NaN inside jit -> STATUS.nan; the other points are kept
+    # A = -0.9 with C = 1.5 violates 1 + A C^2 > 0: NaN inside jit -> RESULT.nonfinite; the other points are kept
     r = jr.sweep(jr.critical_speed, P0, {"C": [0.3, 1.5], "A": [-0.9, 0.9]}, progress=False)
-    assert r.status[1, 0] == jr.STATUS.nan and np.isnan(r.values[1, 0])
+    assert r.status[1, 0] == jr.RESULT.nonfinite and np.isnan(r.values[1, 0])
     assert r.ok.sum() == 3 and np.all(np.isfinite(r.values[r.ok]))
     # a user predicate on the output (e.g. a result code)
     r = jr.sweep(jr.critical_mode, P0, {"C": [0.3, 0.6]}, failed=lambda m: m.speed > 0.6, progress=False)
-    assert list(r.status) == [jr.STATUS.ok, jr.STATUS.failed]
+    assert list(r.status) == [jr.RESULT.ok, jr.RESULT.failed]
 
 
 def test_chunk_that_raises_is_marked(monkeypatch):
@@ -79,9 +79,9 @@ def test_chunk_that_raises_is_marked(monkeypatch):
         return real(*args)
 
     monkeypatch.setattr(sw, "_evaluate", evaluate)
-    with pytest.warns(UserWarning, match="STATUS.error"):
+    with pytest.warns(UserWarning, match="RESULT.error"):
         r = sw.sweep(jr.critical_speed, P0, {"C": np.linspace(0.2, 0.8, 9)}, chunk=3, progress=False)
-    ok, error = jr.STATUS.ok, jr.STATUS.error
+    ok, error = jr.RESULT.ok, jr.RESULT.error
     assert list(r.status) == [ok, ok, ok, error, error, error, ok, ok, ok]
     assert np.isnan(r.values[3:6]).all() and np.isfinite(r.values[[0, 1, 2, 6, 7, 8]]).all()
 
@@ -131,11 +131,15 @@ def test_save_load_round_trip_and_streaming(tmp_path):
 def test_status_codes_are_the_result_codes():
     from jaxrail.core.results import RESULT, result_name
 
-    assert (jr.STATUS.ok, jr.STATUS.nan, jr.STATUS.failed, jr.STATUS.error) == (
+    with pytest.warns(DeprecationWarning, match="jaxrail.STATUS is deprecated; use jaxrail.RESULT"):
+        STATUS = jr.STATUS
+    assert (STATUS.ok, STATUS.nan, STATUS.failed, STATUS.error) == (
         RESULT.ok, RESULT.nonfinite, RESULT.failed, RESULT.error)
-    assert jr.STATUS.names == RESULT.names
+    assert STATUS.names == RESULT.names
     r = jr.sweep(jr.critical_speed, P0, {"C": [0.3, 1.5], "A": [-0.9, 0.9]}, progress=False)
+    assert r.status.dtype == np.int8 and r.status[1, 0] == RESULT.nonfinite  # int codes in an int8 array
     assert result_name(r.status[1, 0]) == "non-finite"
+    assert result_name(r.status) == [["ok", "ok"], ["non-finite", "ok"]]
 
 
 def test_progress_bar(capsys):

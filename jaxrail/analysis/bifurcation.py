@@ -31,7 +31,8 @@ import numpy as np
 
 from ..core._custom_types import Array
 from ..models.base import AbstractVehicleModel
-from .simulation import SimulationResult, ensemble
+from ..core.results import RESULT
+from .simulation import ensemble
 
 __all__ = ["BifurcationDiagram", "RampDown", "bifurcation_diagram", "ramp_down_critical_speed"]
 
@@ -115,7 +116,7 @@ def bifurcation_diagram(model: AbstractVehicleModel, speeds, *, t1: float = 20.0
     ts = np.asarray(out.ts[0])
     a3, a2, off = _windows(y, ts, t1)
     res = np.asarray(out.result)
-    ok = (res == SimulationResult.OK) | (res == SimulationResult.NADAL)
+    ok = (res == RESULT.ok) | (res == RESULT.nadal)
     a3 = np.where(ok, a3, np.nan)
     off = np.where(ok, off, np.nan)
     decay = a3 / np.where(a2 > 0, a2, np.nan)

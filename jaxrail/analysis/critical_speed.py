@@ -30,14 +30,14 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
-from ..core.cache import stored_jit
+from ..core.runtime import stored_jit
 from ..core._custom_types import Array
-from ..core.results import RESULT
+from ..core.results import RESULT, deprecated_aliases, results_summary
 from ..core.poly import horner, hurwitz_terms, mobius_matrix, sturm_chain, sturm_count, sturm_count_fast
 from ..models.dimensionless import dimensionless
 from ..models.linear import LinearLateral, lateral_eigenvalues, lateral_matrices, lateral_polynomial_terms
 
-__all__ = ["critical_speed", "critical_mode", "CriticalMode", "hurwitz_delta5", "is_stable", "RESULTS", "critical_speed_physical", "HuntingMode",
+__all__ = ["critical_speed", "critical_mode", "CriticalMode", "hurwitz_delta5", "is_stable", "critical_speed_physical", "HuntingMode",
            "hunting_mode_physical"]
 
 _DEGREE = 8
@@ -47,13 +47,19 @@ _BISECTIONS = 26
 _NEWTON = 6
 
 
-class RESULTS:
-    """Result codes of :func:`critical_mode`: the :data:`jaxrail.RESULT` codes under their critical-speed names."""
+class _RESULTS:
+    """The :data:`jaxrail.RESULT` codes of :func:`critical_mode` under their old critical-speed names (deprecated:
+    ``RESULTS``)."""
 
     crossing = RESULT.ok  #: a finite critical speed was found
     stable = RESULT.stable  #: stable at every speed, ``V_c = inf``
     unstable_at_low_speed = RESULT.unstable_at_low_speed  #: unstable at vanishing speed, ``V_c = 0``
     failed = RESULT.failed  #: invalid parameters or numerical failure, ``V_c = nan``
+
+
+# the codes a critical speed takes: RESULT.ok is a crossing (a finite V_c), stable V_c = inf, unstable at low speed
+# V_c = 0, failed V_c = nan
+_CROSSING = RESULT.ok
 
 
 def hurwitz_delta5(p: LinearLateral) -> Array:
@@ -103,7 +109,7 @@ def _closed_form_roll_decoupled(p: LinearLateral):
     low_ok = C * (1 + A) > 0
     finite = low_ok & (num > 0)
     u2 = jnp.where(finite, num / jnp.where(finite, den, 1.0), 0.0)
-    code = jnp.where(~low_ok, RESULTS.unstable_at_low_speed, jnp.where(finite, RESULTS.crossing, RESULTS.stable))
+    code = jnp.where(~low_ok, RESULT.unstable_at_low_speed, jnp.where(finite, _CROSSING, RESULT.stable))
     return u2, code
 
 
@@ -118,7 +124,7 @@ def _closed_form_undamped_roll(c):
     w_lin = -c3 / jnp.where(c5 != 0, c5, 1.0)
     w_max = jnp.where(c7 != 0, jnp.maximum(w1, w2), w_lin)
     has = (disc >= 0) & (w_max > 0)
-    code = jnp.where(has, RESULTS.crossing, RESULTS.stable)
+    code = jnp.where(has, _CROSSING, RESULT.stable)
     return jnp.where(has, w_max, 0.0), code
 
 
@@ -170,13 +176,13 @@ def _solve(p: LinearLateral):
     # generic: Sturm; scale u by the roll-free estimate so that the hunting root sits near x = 1/2
     sigma = jnp.where(u2_rd > 0, jnp.sqrt(jnp.where(u2_rd > 0, u2_rd, 1.0)), 1.0)
     u_gen, has_gen = _largest_root_generic(c, sigma)
-    code_gen = jnp.where(has_gen, RESULTS.crossing, RESULTS.stable)
+    code_gen = jnp.where(has_gen, _CROSSING, RESULT.stable)
 
     decoupled = p.m_vphi == 0
     undamped = (p.k_phi == 0) & ~decoupled
     u_c = jnp.where(decoupled, jnp.sqrt(u2_rd), jnp.where(undamped, jnp.sqrt(w_ur), u_gen))
     code = jnp.where(decoupled, code_rd, jnp.where(undamped, code_ur, code_gen))
-    code = jnp.where(low_ok | decoupled, code, RESULTS.unstable_at_low_speed)
+    code = jnp.where(low_ok | decoupled, code, RESULT.unstable_at_low_speed)
 
     valid = (
         (p.Gamma > 0)
@@ -188,7 +194,7 @@ def _solve(p: LinearLateral):
     )
     finite_params = jnp.all(jnp.isfinite(jnp.stack(jax.tree_util.tree_leaves(p))))
     ok = valid & finite_params & jnp.isfinite(u_c)
-    code = jnp.where(ok, code, RESULTS.failed)
+    code = jnp.where(ok, code, RESULT.failed)
     return u_c, code
 
 
@@ -196,7 +202,7 @@ def _critical_u(p: LinearLateral):
     """``u_c = 1/V_c`` with implicit-function-theorem derivatives, and the result code."""
     p_stop = jax.lax.stop_gradient(p)
     u_star, code = _solve(p_stop)
-    crossing = code == RESULTS.crossing
+    crossing = code == _CROSSING
     u_safe = jnp.where(crossing, u_star, 1.0)
     # One Newton step on F(u, p) = Delta5(u; p): its value is u* (F(u*) ~ 0, so this also polishes the root) and
     # its derivative is the implicit-function-theorem derivative -F_p / F_u.
@@ -204,8 +210,8 @@ def _critical_u(p: LinearLateral):
     F_u = jax.grad(_delta5_at, argnums=1)(p_stop, u_safe)
     F_u = jax.lax.stop_gradient(jnp.where(F_u != 0, F_u, 1.0))
     u_ift = u_safe - F / F_u
-    u_out = jnp.where(crossing, u_ift, jnp.where(code == RESULTS.unstable_at_low_speed, jnp.inf, 0.0))
-    u_out = jnp.where(code == RESULTS.failed, jnp.nan, u_out)
+    u_out = jnp.where(crossing, u_ift, jnp.where(code == RESULT.unstable_at_low_speed, jnp.inf, 0.0))
+    u_out = jnp.where(code == RESULT.failed, jnp.nan, u_out)
     return u_out, code
 
 
@@ -230,10 +236,10 @@ def critical_speed(p: LinearLateral) -> Array:
 
 
 def _speed_from_u(u, code):
-    crossing = code == RESULTS.crossing
+    crossing = code == _CROSSING
     V = 1.0 / jnp.where(crossing, u, 1.0)
-    V = jnp.where(crossing, V, jnp.where(code == RESULTS.stable, jnp.inf, 0.0))
-    return jnp.where(code == RESULTS.failed, jnp.nan, V)
+    V = jnp.where(crossing, V, jnp.where(code == RESULT.stable, jnp.inf, 0.0))
+    return jnp.where(code == RESULT.failed, jnp.nan, V)
 
 
 class CriticalMode(eqx.Module):
@@ -242,8 +248,9 @@ class CriticalMode(eqx.Module):
     Fields (dimensionless unless stated): ``speed`` ``V_c``; ``frequency`` ``omega`` of the crossing pair
     ``+-i omega`` per unit dimensionless time; ``wavelength`` ``2 pi V_c / omega`` in units of ``ell``
     (the kinematic Klingel value is ``2 pi``); ``eigenvector`` (3,) complex ``(v, phi, psi)`` amplitudes
-    normalised to ``|psi| = 1`` (or ``|v| = 1`` if psi vanishes); ``result`` a :class:`RESULTS` code.
-    Frequency, wavelength and eigenvector are NaN unless ``result == RESULTS.crossing``.
+    normalised to ``|psi| = 1`` (or ``|v| = 1`` if psi vanishes); ``result`` a :class:`~jaxrail.RESULT` code
+    (``ok``: a crossing; ``stable``: ``V_c = inf``; ``unstable_at_low_speed``: ``V_c = 0``; ``failed``: ``V_c = nan``).
+    Frequency, wavelength and eigenvector are NaN unless ``result == RESULT.ok``.
     """
 
     speed: Array
@@ -255,16 +262,16 @@ class CriticalMode(eqx.Module):
     def __repr__(self):
         import numpy as np
 
-        from ..core.display import concrete, quantity, results_summary
+        from ..core.display import concrete, quantity
 
         if not concrete(self):
             return super().__repr__()
         code = np.asarray(self.result)
-        result = _result_text(code) if code.size > 1 or int(code) in _WORDS else results_summary(code)
+        result = results_summary(code, context="critical_speed")
         klingel = np.asarray(self.wavelength) / (2 * np.pi)
         text = (f"speed={quantity(self.speed, '[W]')}, frequency={quantity(self.frequency, '[W/ell]')}, "
                 f"wavelength={quantity(self.wavelength, '[ell]')} ({quantity(klingel, fmt='.3g')} x Klingel 2 pi ell)")
-        if code.size == 1 and int(code) == RESULTS.crossing:
+        if code.size == 1 and int(code) == _CROSSING:
             v, phi, psi = (complex(z) for z in np.asarray(self.eigenvector))
             text += f", eigenvector (v, phi, psi)=({v:.3g}, {phi:.3g}, {psi:.3g})"
         batch = f"{code.size} modes: " if code.size > 1 else ""
@@ -280,7 +287,7 @@ def critical_mode(p: LinearLateral) -> CriticalMode:
     """
     u, code = _critical_u(p)
     V = _speed_from_u(u, code)
-    crossing = code == RESULTS.crossing
+    crossing = code == _CROSSING
     V_safe = jnp.where(crossing, V, 1.0)
     lam = lateral_eigenvalues(jax.lax.stop_gradient(p), jax.lax.stop_gradient(V_safe))
     # the crossing pair: the eigenvalue closest to the imaginary axis with positive imaginary part
@@ -323,20 +330,6 @@ def critical_speed_physical(veh: Vehicle) -> Array:
     return critical_speed(grp.lateral) * grp.W
 
 
-_WORDS = {RESULTS.crossing: "crossing", RESULTS.stable: "stable at every speed",
-          RESULTS.unstable_at_low_speed: "unstable at vanishing speed", RESULTS.failed: "failed"}
-
-
-def _result_text(code) -> str:
-    """Words for a critical-speed result code, or counts of each code for a batch."""
-    import numpy as np
-
-    code = np.asarray(code)
-    if code.size == 1:
-        return _WORDS.get(int(code), str(int(code)))
-    return ", ".join(f"{n} {_WORDS.get(int(k), k)}" for k, n in zip(*np.unique(code, return_counts=True)))
-
-
 class HuntingMode(eqx.Module):
     """Physical hunting mode at the critical speed: speed [m/s], frequency [Hz], wavelength [m], result code."""
 
@@ -353,7 +346,7 @@ class HuntingMode(eqx.Module):
         if not concrete(self):
             return super().__repr__()
         code = np.asarray(self.result)
-        result = _result_text(code)
+        result = results_summary(code, context="critical_speed")
         batch = f"{code.size} vehicles: " if code.size > 1 else ""
         return (f"HuntingMode({batch}speed={quantity(self.speed, 'm/s')} ({quantity(self.speed, 'km/h', scale=3.6)}), "
                 f"frequency={quantity(self.frequency, 'Hz')}, wavelength={quantity(self.wavelength, 'm')}, "
@@ -375,3 +368,6 @@ def hunting_mode_physical(veh: Vehicle) -> HuntingMode:
         wavelength=mode.wavelength * grp.ell,
         result=mode.result,
     )
+
+
+__getattr__ = deprecated_aliases(__name__, RESULTS=(_RESULTS, "jaxrail.RESULT (RESULTS.crossing is RESULT.ok)"))

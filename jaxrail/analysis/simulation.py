@@ -5,7 +5,7 @@
   models), one ``jit``, ``throw=False``, a result code per run; a failing or derailing run is marked and the others
   are kept.
 
-Result codes (:data:`jaxrail.RESULT`, also named by :class:`SimulationResult`): ``ok``; ``derailed`` (a wheelset
+Result codes (:class:`jaxrail.RESULT`, in words by :func:`jaxrail.result_name`): ``ok``; ``derailed`` (a wheelset
 left the rails: ``|y_i| > derail_limit``, a terminating event); ``nadal`` (the run finished but ``Y/Q`` exceeded
 Nadal's limit at some saved point: derailment *risk*); ``failed`` (diffrax did not reach ``t1``: ``max_steps`` or
 step-size failure); ``nonfinite``. ``flange_contact`` is a separate flag (a wheelset beyond the flange clearance at a
@@ -15,11 +15,13 @@ Reductions, computed inside the jitted solve from the saved grid only (never fro
 ``n_save`` points, fixed size): ``amplitude`` (limit-cycle amplitude: half the peak-to-peak lateral displacement
 of the leading wheelset over the last ``tail`` fraction of the run [m]), ``rms_acceleration`` (RMS body lateral
 acceleration over the same window [m/s^2]), ``max_YQ`` (over the whole run).
+
+Example:
+    >>> sol = jr.simulate(jr.FirstOrderModel(jr.examples.two_axle()), speed=30.0, t1=5.0, y0_lateral=0.003)
+    >>> int(sol.result) == jr.RESULT.ok, 1e3 * float(sol.amplitude)   # True, the amplitude [mm]
 """
 
 from __future__ import annotations
-
-import contextlib
 
 import diffrax as dfx
 import equinox as eqx
@@ -27,19 +29,19 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..core.cache import stored_jit
+from ..core.runtime import checks_as_nan, stored_jit
 from ..core.checks import as_array, host, is_concrete, require
 from ..core._custom_types import Array, ArrayLike
-from ..core.results import RESULT, result_name
+from ..core.results import RESULT, deprecated_aliases, result_name
 from ..models.base import AbstractVehicleModel
-from ..models.first_order import nadal_limit
+from ..models.wheel_rail import nadal_limit
 
-__all__ = ["SimulationResult", "RESULT", "Simulation", "simulate", "ensemble", "stack_models", "check_model"]
+__all__ = ["RESULT", "Simulation", "simulate", "ensemble", "stack_models", "check_model"]
 
 
-class SimulationResult:
-    """Per-run result codes of :func:`simulate` / :func:`ensemble`: the :data:`jaxrail.RESULT` codes under their
-    simulation names (``OK``, ``DERAILED``, ``NADAL``, ``SOLVER_FAILED``, ``NONFINITE``)."""
+class _SimulationResult:
+    """The :class:`jaxrail.RESULT` codes of :func:`simulate` / :func:`ensemble` under their old simulation names
+    (deprecated: ``SimulationResult``): ``OK``, ``DERAILED``, ``NADAL``, ``SOLVER_FAILED``, ``NONFINITE``."""
 
     OK = RESULT.ok
     DERAILED = RESULT.derailed
@@ -57,7 +59,8 @@ class Simulation(eqx.Module):
     convention); ``YQ`` (n_save, n); ``lateral_acceleration`` (n_save,) [m/s^2]; ``speed`` (n_save,) [m/s] (the
     model's forward speed: prescribed, or free for a model with the forward motion as a coordinate);
     ``traction`` (n_save,) [N] (52,10); ``amplitude`` [m], ``rms_acceleration`` [m/s^2], ``max_YQ`` [-];
-    ``flange_contact`` (bool), ``result`` (int, :class:`SimulationResult`), ``num_steps`` (int), ``final_state``.
+    ``flange_contact`` (bool), ``result`` (int32, a :class:`jaxrail.RESULT` code), ``num_steps`` (int),
+    ``final_state``.
     """
 
     ts: Array
@@ -148,8 +151,8 @@ def check_model(model: AbstractVehicleModel) -> None:
 @eqx.filter_jit
 def _vector_field(model, t, y, args):
     """``model.vector_field`` as one jitted function: diffrax evaluates the vector field in several places (the
-    first stage, the stage loop, shape inference), and JAX then traces it once and reuses the trace, which cuts
-    the tracing time of a solve by about a third. The compiled program is the same."""
+    first stage, the stage loop, shape inference), and JAX then traces it once and reuses the trace
+    (docs/performance.md). The compiled program is the same."""
     return model.vector_field(t, y, args)
 
 
@@ -201,34 +204,19 @@ def _solve(model, V0, acc, x0, t1, ts, derail_limit, tail, yq_limit, dt0, max_st
     )
 
 
-@contextlib.contextmanager
-def _checks_as_nan():
-    """Trace with equinox's runtime checks turned into NaN instead of host callbacks.
-
-    diffrax checks ``SaveAt(ts=...)`` (increasing, inside ``[t0, t1]``) with ``eqx.error_if``, which becomes a host
-    callback, and JAX does not keep programs with host callbacks in its persistent compilation cache: every new
-    process would compile the solve again. The save grid is built here and valid by construction; any other check
-    that fires gives NaN, which the run's result code reports as ``nonfinite`` (the solve uses ``throw=False``
-    anyway). equinox reads the mode from a module global at trace time; where it has none, nothing changes.
-    """
-    import equinox._errors as errors
-
-    old = getattr(errors, "EQX_ON_ERROR", None)
-    if old is None:
-        yield
-        return
-    errors.EQX_ON_ERROR = "nan"
-    try:
-        yield
-    finally:
-        errors.EQX_ON_ERROR = old
+# diffrax's checks of the save grid and dt0 as NaN instead of host callbacks, so that the solve's program can be
+# stored: the grid is built here and valid by construction, and a check that still fires gives NaN, which the run's
+# result code reports as ``nonfinite`` (the solve uses ``throw=False`` anyway)
+_checks_as_nan = checks_as_nan
 
 
 _solve_stored = stored_jit(_solve)
 
 
 def _solve_jit(*args):
-    with contextlib.nullcontext() if args[-1] else _checks_as_nan():  # args[-1]: throw
+    if args[-1]:  # throw: diffrax's checks raise
+        return _solve_stored(*args)
+    with checks_as_nan():
         return _solve_stored(*args)
 
 
@@ -245,7 +233,9 @@ def _ensemble_stored(model, V0, acc, x0, t1, ts, derail_limit, tail, yq_limit, d
 
 
 def _ensemble_jit(*args):
-    with contextlib.nullcontext() if args[-1] else _checks_as_nan():  # args[-1]: throw
+    if args[-1]:  # throw: diffrax's checks raise
+        return _ensemble_stored(*args)
+    with checks_as_nan():
         return _ensemble_stored(*args)
 
 
@@ -398,3 +388,7 @@ def ensemble(model: AbstractVehicleModel, speeds: ArrayLike, t1: ArrayLike, y0_l
     solver, controller, adjoint = _options(model, rtol, atol, dtmax, solver, stepsize_controller, adjoint)
     return _ensemble_jit(model, V0, -f(deceleration), x0, f(t1), ts, f(dl), f(tail), f(yq), f(dt0), int(max_steps),
                          solver, controller, adjoint, batched_model, bool(throw))
+
+
+__getattr__ = deprecated_aliases(__name__, SimulationResult=(_SimulationResult, "jaxrail.RESULT (OK is RESULT.ok, "
+                                                             "SOLVER_FAILED is RESULT.failed, ...)"))

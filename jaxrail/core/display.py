@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .checks import is_concrete
-from .results import result_name
+from .results import results_summary as results_summary  # the words come from results.result_name
 
 __all__ = ["concrete", "quantity", "results_summary", "batch_size"]
 
@@ -46,12 +46,3 @@ def quantity(x, unit: str = "", fmt: str = ".4g", scale: float = 1.0) -> str:
         kinds = sorted({str(v) for v in a[~np.isfinite(a)]})
         text += f" ({other} {'/'.join(kinds)})"
     return text
-
-
-def results_summary(code) -> str:
-    """``"ok"`` for one code; ``"60 ok, 4 nadal"`` (counts by name) for several."""
-    c = np.asarray(code)
-    if c.size == 1:
-        return str(result_name(c.reshape(())))
-    values, counts = np.unique(c, return_counts=True)
-    return ", ".join(f"{n} {result_name(v)}" for v, n in zip(values, counts))

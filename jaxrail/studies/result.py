@@ -1,7 +1,7 @@
 """The result of a sweep: values labelled by their axes, a result code per point, and its files.
 
-Status codes are those of the one enumeration :data:`jaxrail.core.results.RESULT`; :data:`STATUS` names the four a
-sweep produces.
+Status codes are those of the one enumeration :class:`jaxrail.RESULT`: a sweep produces ``ok``, ``nonfinite`` (a NaN
+output), ``failed`` (the user's ``failed=`` predicate) and ``error`` (the chunk raised).
 """
 
 from __future__ import annotations
@@ -10,16 +10,15 @@ import json
 
 import numpy as np
 
-from ..core.results import RESULT
+from ..core.results import RESULT, deprecated_aliases
 from .storage import read_directory, write_directory
 
-__all__ = ["STATUS", "SweepResult", "load_sweep"]
+__all__ = ["SweepResult", "load_sweep"]
 
 
-class STATUS:
-    """The result codes a sweep puts in ``SweepResult.status`` (int8), under the names sweeps use.
-
-    Each is a :data:`~jaxrail.core.results.RESULT` code: ``STATUS.nan == RESULT.nonfinite``.
+class _STATUS:
+    """The :class:`~jaxrail.RESULT` codes a sweep puts in ``SweepResult.status`` (int8), under their old sweep names
+    (deprecated: ``STATUS``): ``STATUS.nan == RESULT.nonfinite``.
     """
 
     ok = RESULT.ok  #: finite or +-inf output (``inf``: stable at every speed; ``0``: unstable at vanishing speed)
@@ -37,8 +36,8 @@ class SweepResult:
         grid: ``True`` for an outer-product grid (values shaped ``(len(ax1), len(ax2), ...) + output shape``),
             ``False`` for a list of points (values shaped ``(n,) + output shape``; every axis then has length n).
         data: ``{output name: array}``; a function returning one array gives the single name ``"value"``.
-        status: int8 array of result codes (:data:`STATUS`, :data:`~jaxrail.core.results.RESULT`), shaped like
-            the points.
+        status: int8 array of result codes (:class:`~jaxrail.RESULT`: ``ok``, ``nonfinite``, ``failed``,
+            ``error``), shaped like the points.
         meta: what ran (function, chunk, devices, wall time).
 
     ``result.values`` is the single output (or ``result["speed"]`` one of several); ``result.ok`` the mask of good
@@ -146,3 +145,6 @@ def load_sweep(path: str) -> SweepResult:
     grid = meta.pop("grid")
     meta.pop("axes"), meta.pop("outputs")
     return SweepResult(axes, grid, data, status, meta)
+
+
+__getattr__ = deprecated_aliases(__name__, STATUS=(_STATUS, "jaxrail.RESULT (STATUS.nan is RESULT.nonfinite)"))

@@ -14,8 +14,9 @@ on several GPUs, or on several hosts after :func:`jax.distributed.initialize` (e
 chunk coordinates, feeds its addressable shards and gathers the result). Each point is computed by the same
 elementwise program whatever the sharding, so sharded and single-device sweeps agree to the last bit.
 
-Failed points are marked in ``status`` (see :data:`STATUS`), never dropped: NaN outputs, a user ``failed``
-predicate (e.g. a diffrax result code), or a chunk that raised (its points are marked, the sweep goes on).
+Failed points are marked in ``status`` (codes of :class:`jaxrail.RESULT`), never dropped: NaN outputs
+(``nonfinite``), a user ``failed`` predicate (``failed``; e.g. a diffrax result code), or a chunk that raised
+(``error``: its points are marked, the sweep goes on).
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..core.cache import stored_jit
+from ..core.runtime import stored_jit
 from ..core.results import RESULT
 from .params import _check_name, param_names, set_param
 from .progress import progress_bar
@@ -119,7 +120,7 @@ def sweep(
         chunk: points per compiled call (rounded up to a multiple of the device count). Memory scales with it.
         devices: ``None`` (all of ``jax.devices()``), a count, or a list of devices to shard each chunk over.
         progress: show a progress bar on stderr (default: when there are more than 4 chunks).
-        failed: optional predicate ``failed(out) -> bool`` marking points as :data:`STATUS.failed`.
+        failed: optional predicate ``failed(out) -> bool`` marking points as ``RESULT.failed``.
         store: a directory to stream the results to (``.npy`` files, see :meth:`SweepResult.save`); the returned
             result then reads them memory-mapped, so host memory does not grow with the sweep.
 
@@ -231,7 +232,7 @@ def sweep(
             n_error += 1
             if n_error == 1:
                 warnings.warn(f"sweep: chunk {k} (points {start}..{start + m - 1}) raised {err!r}; its points are "
-                              "marked STATUS.error and the sweep goes on.", stacklevel=2)
+                              "marked RESULT.error and the sweep goes on.", stacklevel=2)
             leaves = [np.full((m,) + s.shape[1:], fill_value(s.dtype), s.dtype) for s in leaf_structs]
             status = np.full((m,), RESULT.error, np.int8)
         for w, x in zip(writers, leaves):
