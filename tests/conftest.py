@@ -3,11 +3,10 @@ import ctypes.util
 import gc
 import os
 
-import jaxrail  # noqa: F401  (first: its XLA flags and cache settings apply before JAX's backend starts)
+import jaxrail  # noqa: F401  (first: its XLA flags, float64 and cache settings apply before JAX's backend starts)
 import jax
 import pytest
 
-jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_numpy_dtype_promotion", "strict")
 
 
