@@ -12,7 +12,7 @@ measured vehicle. Masses and inertias of the body follow a uniform box of the st
 from __future__ import annotations
 
 from .vehicle import BogieVehicle, SuspendedVehicle, Vehicle
-from .vehicle.suspended import PRIMARY_FIELDS
+from .vehicle.fields import SUSPENDED_FIELDS
 
 __all__ = ["two_axle", "two_axle_elastic", "bogie_coach", "EXAMPLES"]
 
@@ -73,8 +73,8 @@ def two_axle_elastic(**overrides) -> SuspendedVehicle:
     """
     primary = dict(primary_longitudinal_stiffness=5.0e6, primary_lateral_stiffness=2.0e6,
                    primary_longitudinal_damping=0.0, primary_lateral_damping=0.0, primary_half_spacing=1.0)
-    frame = {k: v for k, v in overrides.items() if k not in PRIMARY_FIELDS}
-    primary.update({k: v for k, v in overrides.items() if k in PRIMARY_FIELDS})
+    frame = {k: v for k, v in overrides.items() if k not in SUSPENDED_FIELDS}
+    primary.update({k: v for k, v in overrides.items() if k in SUSPENDED_FIELDS})
     return SuspendedVehicle(two_axle(**frame), **primary)
 
 

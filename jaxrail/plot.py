@@ -16,33 +16,22 @@ import numpy as np
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
-from .vehicle.bogie import BOGIE_FIELDS
-from .vehicle.suspended import PRIMARY_FIELDS
+from .vehicle.fields import BOGIE_VEHICLE_FIELDS, SUSPENDED_FIELDS, VEHICLE_FIELDS
 
 __all__ = ["root_locus", "stability_map", "critical_speed_curve", "tune_history", "mode_branches", "time_history",
            "bifurcation", "wheel_forces"]
 
 _COORDS = ("lateral v", "roll phi", "yaw psi")
 
-# units of the quantities a sweep or a design can be over: Vehicle fields and derived names (SI), the
-# dimensionless groups of (54,23b) ("-")
-_UNITS = {
-    "body_mass": "kg", "wheelset_mass": "kg",
-    "body_roll_inertia": "kg m^2", "body_pitch_inertia": "kg m^2", "body_yaw_inertia": "kg m^2",
-    "body_roll_yaw_product": "kg m^2", "wheelset_roll_inertia": "kg m^2", "wheelset_spin_inertia": "kg m^2",
-    "wheelset_yaw_inertia": "kg m^2",
-    "cg_height": "m", "body_cg_offset": "m", "axle_positions": "m", "suspension_half_track": "m",
-    "contact_half_distance": "m", "rolling_radius": "m", "rho0": "m", "rho0_wheel": "m", "half_clearance": "m",
-    "semi_wheelbase": "m", "wheelbase": "m",
-    "spring_rate": "N/m", "track_lateral_stiffness": "N/m", "damper_rate": "N s/m", "wheel_loads": "N",
-    "young_modulus": "Pa", "gamma0": "rad",
-    "poisson": "-", "friction": "-", "mu": "-", "effective_conicity": "-",
+# units of the quantities a sweep or a design can be over: the fields of the vehicle classes (their tables, SI;
+# dotted through a model: "vehicle.yaw_damper_rate"), the derived names of a Vehicle, the dimensionless groups of
+# (54,23b) ("-")
+_UNITS = {k: f.unit for table in (BOGIE_VEHICLE_FIELDS, SUSPENDED_FIELDS, VEHICLE_FIELDS) for k, f in table.items()}
+_UNITS.update({
+    "semi_wheelbase": "m", "wheelbase": "m", "mu": "-", "effective_conicity": "-",
     "C": "-", "A": "-", "Gamma": "-", "m_psi": "-", "m_phi": "-", "m_vphi": "-", "k_phi": "-",
     "W": "m/s", "ell": "m",
-}
-# the suspension fields of SuspendedVehicle and BogieVehicle (dotted through a model: "vehicle.yaw_damper_rate")
-_UNITS.update({k: u for k, u in PRIMARY_FIELDS.items() if k not in _UNITS})
-_UNITS.update({k: u for k, (u, _, _) in BOGIE_FIELDS.items() if k not in _UNITS})
+})
 
 # the critical speed each of jaxrail's speed functions returns (label of the axis or colour bar)
 _SPEED_LABELS = {

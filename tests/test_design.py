@@ -135,3 +135,22 @@ def test_solve_parameter_and_its_implicit_derivative():
     assert g == pytest.approx(fd, rel=1e-5)
     with pytest.raises(ValueError, match="does not change sign"):
         jr.solve_parameter(veh, "rho0_wheel", 60.0, 0.32, 0.33)
+
+
+def test_quantities_that_may_be_zero_are_designed_on_a_linear_scale():
+    """damper_rate and cg_height may be 0: their box is 0 .. 3 x0 on a linear scale (the field table's rule), and the
+    map's gradient stays finite however large the quantity (no overflowing exponential of a linear one)."""
+    from jaxrail.studies.box import _setup
+
+    veh = jr.examples.two_axle()
+    free, box, mp, z0 = _setup(veh, ("rho0_wheel", "damper_rate"), None)
+    assert box["damper_rate"] == (0.0, 90000.0) and list(np.asarray(mp.log)) == [True, False]
+    jac = np.asarray(jax.jacfwd(mp.x)(z0))
+    assert np.all(np.isfinite(jac)) and jac[1, 1] == pytest.approx(8 / 9 * 30000.0)  # ~x0 per unit of z at x0
+    target = 0.9 * float(jr.critical_speed_physical(veh))
+    v_new, h = jr.tune(veh, target, free=("rho0_wheel", "damper_rate"), optimizer=optax.adam(1e-2), steps=300)
+    # measured: 5 steps from the nominal start to rho0_wheel = 0.6428 m, damper_rate = 26752 N s/m (on the old log
+    # scale, 0.6426 m and 26188 N s/m)
+    assert h.converged and h.start == 0 and h.steps <= 20
+    assert abs(float(jr.critical_speed_physical(v_new)) / target - 1) < 1e-6
+    assert 0 < float(v_new.damper_rate[0]) < 90000.0

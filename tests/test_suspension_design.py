@@ -50,7 +50,7 @@ def test_tune_reaches_the_target_with_a_small_yaw_stiffness_change(coach, tuned)
         assert float(new.vehicle.primary_lateral_stiffness) == float(coach.vehicle.primary_lateral_stiffness)
     dk_equal, dc_equal = _changes(coach, tuned["equal"][0])
     dk_yaw, dc_yaw = _changes(coach, tuned["yaw"][0])
-    # measured: equal weights -14.9 % yaw stiffness / +72 % damping; weight 100 on k_px: -1.25 % / +74 %. The
+    # measured: equal weights -16.4 % yaw stiffness / +72 % damping; weight 100 on k_px: -1.32 % / +74 %. The
     # weighted projection gives k_px about 1/10 (1/sqrt(100)) of the share of the equal one: the yaw damper does
     # the work and the curving side of the trade-off (2 k_px d^2) barely moves
     assert abs(dk_yaw) < 0.02 and abs(dk_yaw) < abs(dk_equal) / 5
@@ -83,8 +83,13 @@ def test_model_designs_refuse_bad_input_before_optimising(coach):
         jr.tune(coach, TARGET, free=(CYD,), speed_fn=SPEED, weights={KX: 10.0})
     with pytest.raises(ValueError, match="finite and > 0"):
         jr.tune(coach, TARGET, free=(KX, CYD), speed_fn=SPEED, weights={KX: 0.0})
-    # the dotted suspension names get a log-scale box (a factor 3 around nominal)
+    # the dotted suspension names read the vehicle's field table: a stiffness or a damper rate may be 0 (none), so
+    # its box is 0 .. 3 x nominal on a linear scale; the yaw damper's series stiffness must be > 0: log, factor 3
     from jaxrail.studies.design import default_bounds
+    from jaxrail.studies.params import is_positive_param
 
-    lo, hi = default_bounds(coach, (KX,))[KX]
-    np.testing.assert_allclose([lo, hi], [3.1391e7 / 3, 3.1391e7 * 3])
+    box = default_bounds(coach, (KX, CYD, "vehicle.yaw_damper_stiffness"))
+    np.testing.assert_allclose(box[KX], [0.0, 3.1391e7 * 3])
+    np.testing.assert_allclose(box[CYD], [0.0, 2e5 * 3])
+    np.testing.assert_allclose(box["vehicle.yaw_damper_stiffness"], [6e6 / 3, 6e6 * 3])
+    assert not is_positive_param(KX) and not is_positive_param(CYD)

@@ -2,9 +2,14 @@
 
 The free quantities ``x`` (fields or derived names of the parameter Module, see :func:`jaxrail.set_param`) are
 reparametrized so that every iterate is admissible: inside the box ``[lo, hi]`` by ``x = lo + (hi - lo) s(z)``
-with the logistic ``s``, and for positive quantities on a log scale, ``log x = log lo + (log hi - log lo) s(z)``
-(positivity and bounds kept by construction, no projection). The default box is a factor of 3 around the nominal
-value for positive quantities and ``+-max(0.5 |x0|, 0.1)`` otherwise; pass ``bounds={name: (lo, hi)}`` to change it.
+with the logistic ``s``, and for quantities that must be strictly positive on a log scale,
+``log x = log lo + (log hi - log lo) s(z)`` (positivity and bounds kept by construction, no projection). Each
+quantity's rule comes from the field tables of :mod:`jaxrail.vehicle.fields`
+(:func:`jaxrail.studies.params.param_rule`), and a quantity that may be 0 is never on a log scale. The default
+box: a factor of 3 around the nominal value for strictly positive quantities (log scale); ``0 .. 3 x0`` for
+quantities that may be 0 (a damping, an optional spring: linear); ``+-max(0.5 |x0|, 0.1)`` otherwise (linear),
+kept inside the rule's interval (Poisson's ratio in ``[0, 0.5]``, a contact angle below ``pi/2``). Pass
+``bounds={name: (lo, hi)}`` to change it.
 
 :class:`TuneHistory` records what an optimisation over the box did, step by step.
 """
@@ -23,7 +28,8 @@ import numpy as np
 from ..analysis.critical_speed import critical_speed, critical_speed_physical
 from ..models.linear import LinearLateral
 from ..vehicle import Vehicle
-from .params import _check_name, get_param, is_positive_param, param_names, set_param
+from ..vehicle.fields import rule_limits
+from .params import _check_name, get_param, is_positive_param, param_names, param_rule, set_param
 
 __all__ = ["TuneHistory", "default_bounds"]
 
@@ -97,26 +103,34 @@ def _speed_fn(p, speed_fn):
 
 
 def default_bounds(p0, free) -> dict:
-    """The default design box of each free quantity (see the module docstring).
+    """The default design box ``{name: (lo, hi)}`` of each free quantity (see the module docstring).
 
     ``rho0_wheel`` keeps above ``rho0`` (a hollow tread) when ``rho0`` is not free.
+
+    Example:
+        >>> default_bounds(jr.examples.two_axle(), ("rho0_wheel", "damper_rate"))
+        {'rho0_wheel': (0.306, 1.35), 'damper_rate': (0.0, 90000.0)}
     """
     out = {}
     for n in free:
         x0 = float(np.asarray(get_param(p0, n)).ravel()[0])
+        rule = param_rule(n)
+        low, high = rule_limits(rule)
         if is_positive_param(n):
-            lo, hi = x0 / 3, x0 * 3
+            lo, hi = x0 / 3, min(x0 * 3, high)
             if n == "rho0_wheel" and isinstance(p0, Vehicle) and "rho0" not in free and math.isfinite(x0):
                 lo = max(lo, float(p0.rho0) * 1.02)
+        elif rule == "0+":
+            lo, hi = 0.0, (x0 * 3 if x0 > 0 else 0.1)
         else:
             d = max(0.5 * abs(x0), 0.1)
-            lo, hi = x0 - d, x0 + d
+            lo, hi = max(x0 - d, low), min(x0 + d, high)
         out[n] = (lo, hi)
     return out
 
 
 class _Map(eqx.Module):
-    """z (unconstrained) <-> x (box, log scale for positive quantities).
+    """z (unconstrained) <-> x (box, log scale for strictly positive quantities).
 
     ``x = lo (hi/lo)^s(k z)`` (log) or ``x = lo + (hi - lo) s(k z)`` (linear), ``s`` the logistic function. The gain
     ``k`` makes a unit of ``z`` a relative change of one (``d log x / dz = 1``, or ``dx/dz = max(|x0|, 0.1)``) at
@@ -135,7 +149,9 @@ class _Map(eqx.Module):
     def x(self, z):
         s = jax.nn.sigmoid(self.k * z)
         lin = self.lo + (self.hi - self.lo) * s
-        lg = jnp.where(self.log, self.lo, 1.0) * jnp.exp(self._span() * s)
+        # the exponential only where the scale is log: exp((hi - lo) s) of a linear quantity with a large span
+        # (a damper rate of 1e4 N s/m) would overflow and make its gradient NaN
+        lg = jnp.where(self.log, self.lo, 1.0) * jnp.exp(jnp.where(self.log, self._span() * s, 0.0))
         return jnp.where(self.log, lg, lin)
 
     def z(self, x):
@@ -171,6 +187,11 @@ def _setup(p0, free, bounds):
             raise ValueError(f"bounds for {n!r} must satisfy lo < hi, got ({lo}, {hi}).")
         if is_positive_param(n) and lo <= 0:
             raise ValueError(f"{n!r} must stay positive: give a lower bound > 0, got {lo}.")
+        if param_rule(n) == "0+" and lo < 0:
+            raise ValueError(f"{n!r} must stay >= 0 (0: none): give a lower bound >= 0, got {lo}.")
+        if param_rule(n) == "0+" and x0 == 0 and lo == 0:
+            raise ValueError(f"the nominal {n} is 0 (none), the lower end of its box: a design cannot start on a "
+                             f"bound. Start from a small positive value (jr.set_param(p, {n!r}, ...)).")
         if not (lo < x0 < hi):
             raise ValueError(f"the nominal {n} = {x0} lies outside its bounds ({lo}, {hi}); widen them.")
     x0 = jnp.array([float(np.asarray(get_param(p0, n)).ravel()[0]) for n in free])

@@ -1,8 +1,8 @@
 """Design by gradient: tune parameters so that the linear critical speed equals a target.
 
 :func:`tune` works in the reparametrized design box of :mod:`jaxrail.studies.box` (every iterate inside the
-bounds, positive quantities on a log scale) and minimises ``L(z) = log(V_c / target)^2 + weight * mean((z - z0)^2)``
-with an optax optimizer: the first term reaches the target, the second keeps the design near its nominal values.
+bounds, strictly positive quantities on a log scale, those that may be 0 on a linear one) and minimises
+``L(z) = log(V_c / target)^2 + weight * mean((z - z0)^2)`` with an optax optimizer: the first term reaches the target, the second keeps the design near its nominal values.
 Once within 10 % of the target (``polish=True``), each further step is a Gauss-Newton step on the one residual
 ``f(z) = log(V_c / target)`` with a backtracking (Armijo) line search: with one equation and several
 unknowns the Newton step is the minimum-norm correction ``dz = -f grad f / |grad f|^2``, a projection onto the surface
@@ -135,9 +135,10 @@ def tune(p0, target, free=("C", "A", "Gamma"), optimizer=None, steps: int = 300,
             The nearness penalty becomes ``weight * mean(w (z - z0)^2)``, the Gauss-Newton projection the nearest
             point in that metric, and the optimizer moves a quantity by ``1/sqrt(w)`` of the others' steps: a
             quantity with ``w = 100`` takes about 1 % of the correction that a ``w = 1`` quantity takes while the
-            target can be met. On a log-scale quantity ``z - z0`` is its relative change ``log(x / x0)`` near the
-            nominal design (e.g. the wheelset yaw stiffness ``2 k_px d^2`` of a primary longitudinal stiffness
-            ``k_px``, the curving side of the stability trade-off).
+            target can be met. Near the nominal design ``z - z0`` is about the relative change of the quantity:
+            ``log(x / x0)`` on a log scale, about ``(x - x0) / x0`` on a linear one (e.g. the primary longitudinal
+            stiffness ``k_px``, which may be 0, and with it the wheelset yaw stiffness ``2 k_px d^2``, the curving
+            side of the stability trade-off).
 
     Returns:
         ``(p_new, history)``: the tuned Module (same type as ``p0``) and a :class:`TuneHistory`.

@@ -24,26 +24,32 @@ import equinox as eqx
 import jax.numpy as jnp
 
 from ..vehicle import GRAVITY, Vehicle, _static_wheel_loads
+from ..vehicle.fields import field_rule, is_log_scale
 
-__all__ = ["get_param", "set_param", "param_names", "is_positive_param"]
+__all__ = ["get_param", "set_param", "param_names", "is_positive_param", "param_rule"]
 
 _LOAD_FIELDS = ("axle_positions", "body_mass", "wheelset_mass")
 _DERIVED = ("semi_wheelbase", "wheelbase", "effective_conicity")
 
-# quantities that must stay positive (design reparametrizes them by their logarithm)
-_POSITIVE = {
-    "C", "Gamma", "m_psi", "m_phi", "k_phi", "W",
-    "body_mass", "body_roll_inertia", "body_pitch_inertia", "body_yaw_inertia", "wheelset_mass",
-    "wheelset_roll_inertia", "wheelset_spin_inertia", "wheelset_yaw_inertia", "spring_rate", "damper_rate",
-    "suspension_half_track", "contact_half_distance", "rolling_radius", "rho0", "rho0_wheel", "young_modulus",
-    "friction", "half_clearance", "track_lateral_stiffness", "cg_height", "gamma0",
-    "semi_wheelbase", "wheelbase", "effective_conicity",
-    # elastically guided wheelsets and bogie vehicles (jr.SuspendedVehicle, jr.BogieVehicle)
-    "primary_longitudinal_stiffness", "primary_lateral_stiffness", "primary_vertical_stiffness",
-    "primary_half_spacing", "primary_vertical_half_spacing", "body_cg_height", "bogie_mass", "bogie_yaw_inertia",
-    "secondary_lateral_stiffness", "secondary_vertical_stiffness", "secondary_half_spacing", "secondary_height",
-    "yaw_damper_rate", "yaw_damper_stiffness", "yaw_damper_half_spacing",
+#: rules (:mod:`jaxrail.vehicle.fields`) of the names that are not fields of a vehicle class: the dimensionless
+#: groups of :class:`~jaxrail.LinearLateral` and :func:`~jaxrail.dimensionless` (``k_phi >= 0`` may be 0), and the
+#: derived names of a :class:`~jaxrail.Vehicle`
+_OTHER_RULES = {
+    "C": "+", "Gamma": "+", "m_psi": "+", "m_phi": "+", "k_phi": "0+", "W": "+", "A": "x", "m_vphi": "x",
+    "semi_wheelbase": "+", "wheelbase": "+", "effective_conicity": "+",
 }
+
+
+def param_rule(name: str) -> str | None:
+    """The rule of the named quantity: its field's in the vehicle tables (:mod:`jaxrail.vehicle.fields`:
+    ``"+"``, ``"0+"``, ``"+inf"``, ...), a dimensionless group's or a derived name's; ``None`` if it has none.
+    A dotted name (``"vehicle.yaw_damper_rate"``) by its last part.
+
+    Example:
+        >>> param_rule("vehicle.yaw_damper_rate")    # '0+': may be 0, so designed on a linear scale
+    """
+    last = name.rsplit(".", 1)[-1]
+    return _OTHER_RULES[last] if last in _OTHER_RULES else field_rule(last)
 
 
 def param_names(p) -> tuple[str, ...]:
@@ -53,9 +59,11 @@ def param_names(p) -> tuple[str, ...]:
 
 
 def is_positive_param(name: str) -> bool:
-    """Whether the named quantity must be positive (a log reparametrization keeps it so); a dotted name
-    (``"vehicle.yaw_damper_rate"``) by its last part."""
-    return name.rsplit(".", 1)[-1] in _POSITIVE
+    """Whether the named quantity must be strictly positive, so that design keeps it so on a log scale (rules
+    ``"+"``, ``"+inf"``, ``"angle"`` of :mod:`jaxrail.vehicle.fields`); a quantity that may be 0 (``damper_rate``,
+    ``yaw_damper_rate``, ``cg_height``, ...) is not. A dotted name (``"vehicle.yaw_damper_rate"``) by its last
+    part."""
+    return is_log_scale(param_rule(name))
 
 
 def _check_name(p, name):
