@@ -60,7 +60,7 @@ from .analysis.critical_speed import hurwitz_delta5 as hurwitz_delta5  # noqa: E
 from .analysis.critical_speed import is_stable as is_stable  # noqa: E402
 from .vehicle import GRAVITY as GRAVITY  # noqa: E402
 from .vehicle import Vehicle as Vehicle  # noqa: E402
-from .profiles.vehicle_files import load_vehicle as load_vehicle  # noqa: E402
+from .geometry.vehicle_files import load_vehicle as load_vehicle  # noqa: E402
 from .vehicle import save_vehicle as save_vehicle  # noqa: E402
 from .studies.params import get_param as get_param  # noqa: E402
 from .studies.params import set_param as set_param  # noqa: E402

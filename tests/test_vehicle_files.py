@@ -193,4 +193,4 @@ def test_the_ground_floor_reader_refuses_profiles_it_cannot_apply(tmp_path):
     path = _write(tmp_path, _without_contact(GOOD) + '[profiles]\nwheel = "S1002"\nrail = "UIC60"\n')
     with pytest.raises(ValueError, match=r"names profiles .*jr.load_vehicle"):
         io.load_vehicle(path)
-    assert float(io.load_vehicle(path, apply_profiles=jr.profiles.vehicle_files.apply_profiles).gamma0) > 0
+    assert float(io.load_vehicle(path, apply_profiles=jr.geometry.vehicle_files.apply_profiles).gamma0) > 0
