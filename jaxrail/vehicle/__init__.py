@@ -12,7 +12,7 @@ from .formulas import FrameInertias as FrameInertias
 from .formulas import curvature_sum as curvature_sum
 from .formulas import frame_inertias as frame_inertias
 from .io import save_vehicle as save_vehicle
-from .validation import check_vehicle as check_vehicle
+from .check import check_vehicle as check_vehicle
 from .vehicle import GRAVITY as GRAVITY
 from .vehicle import Vehicle as Vehicle
 from .suspended import SuspendedVehicle as SuspendedVehicle

@@ -33,8 +33,11 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-__all__ = ["Field", "REQUIRED", "RULES", "VEHICLE_FIELDS", "SUSPENDED_FIELDS", "BOGIE_VEHICLE_FIELDS",
+__all__ = ["GRAVITY", "Field", "REQUIRED", "RULES", "VEHICLE_FIELDS", "SUSPENDED_FIELDS", "BOGIE_VEHICLE_FIELDS",
            "rule_holds", "rule_text", "is_log_scale", "rule_limits", "field_rule"]
+
+
+GRAVITY = 9.81  #: gravitational acceleration g [m/s^2] used throughout (the report's g)
 
 
 class _Required:

@@ -1,8 +1,9 @@
-"""Validation of a vehicle against its field table: :func:`check_vehicle` (host-side, every element of a batch).
+"""The checks of a vehicle against its field table, by class (host-side, every element of a batch).
 
 The constructors of :class:`~jaxrail.Vehicle`, :class:`~jaxrail.SuspendedVehicle` and
-:class:`~jaxrail.BogieVehicle` run the same checks on concrete values; :func:`check_vehicle` runs them again on
-any vehicle, also one made by ``eqx.tree_at`` or returned batched by ``jax.vmap``, and says which element fails.
+:class:`~jaxrail.BogieVehicle` run them on concrete values; :func:`jaxrail.vehicle.check_vehicle` runs them again
+on any vehicle, also one made by ``eqx.tree_at`` or returned batched by ``jax.vmap``, and says which element fails.
+This module sits below the classes (it imports only the tables), so that they can call it.
 """
 
 from __future__ import annotations
@@ -10,9 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.checks import is_concrete, require
-from .fields import BOGIE_VEHICLE_FIELDS, SUSPENDED_FIELDS, VEHICLE_FIELDS, rule_holds, rule_text
+from .fields import BOGIE_VEHICLE_FIELDS, GRAVITY, SUSPENDED_FIELDS, VEHICLE_FIELDS, rule_holds, rule_text
 
-__all__ = ["check_vehicle"]
+__all__ = ["check_fields", "check_frame_vehicle", "check_suspension", "check_bogie_vehicle"]
 
 def _host(x):
     """``x`` as a numpy array when concrete (checks then cost no JAX dispatch or compilation), else the tracer."""
@@ -71,8 +72,6 @@ def check_fields(values: dict, table: dict, cls: str) -> None:
 
 def _check_frame(v: dict) -> None:
     """The cross-field preconditions of a :class:`Vehicle` (docs/theory.md §3), on every element of a batch."""
-    from .vehicle import GRAVITY
-
     require(
         v["body_roll_yaw_product"] ** 2 < v["body_roll_inertia"] * v["body_yaw_inertia"],
         "Vehicle: the body's inertia tensor is not positive definite: body_roll_yaw_product^2 = "
@@ -139,39 +138,3 @@ def check_bogie_vehicle(vehicle) -> None:
     require(v["rho0_wheel"] > v["rho0"],
             "BogieVehicle: rho0_wheel must exceed rho0 (a conformal hollow tread, or inf for a cone)",
             got=v["rho0_wheel"])
-
-
-def check_vehicle(vehicle) -> None:
-    """Raise ``ValueError`` unless every element of ``vehicle`` satisfies its class's field table and preconditions.
-
-    ``vehicle``: a :class:`jaxrail.Vehicle`, :class:`jaxrail.SuspendedVehicle` (its frame included) or
-    :class:`jaxrail.BogieVehicle`, single or batched (leaves with leading batch axes, e.g. returned by
-    ``jax.vmap``). The checks run on the host, in numpy, on concrete values; traced leaves (inside ``jit``,
-    ``vmap``, ``grad``) are skipped, as in the constructors. They are the constructor's: each field's rule of
-    :mod:`jaxrail.vehicle.fields` (finite, ``> 0``, ``>= 0``, ...), then the preconditions that join fields
-    (``rho0_wheel > rho0``, static stability in roll and pitch, the centre of mass, the loads).
-
-    Raises:
-        ValueError: naming the class, the field, the rule with its unit and meaning, and the value found (for a
-            batch, the first failing element and its index), e.g. ``"Vehicle: body_mass must be > 0 [kg] (body
-            mass), got -1.0."``; ``TypeError`` for an object that is not one of the three vehicle classes.
-
-    Example:
-        >>> batch = jax.vmap(lambda c: jr.set_param(jr.examples.two_axle(), "damper_rate", c))(jnp.array([0.0, -1.0]))
-        >>> jr.vehicle.check_vehicle(batch)      # ValueError: ... got [-1. -1.] in element 1 of a batch of (2,)
-    """
-    from .bogie import BogieVehicle
-    from .suspended import SuspendedVehicle
-    from .vehicle import Vehicle
-
-    if isinstance(vehicle, Vehicle):
-        check_frame_vehicle(vehicle)
-    elif isinstance(vehicle, SuspendedVehicle):
-        check_frame_vehicle(vehicle.frame)
-        check_suspension(vehicle)
-    elif isinstance(vehicle, BogieVehicle):
-        check_bogie_vehicle(vehicle)
-    else:
-        raise TypeError(f"check_vehicle: expected a jaxrail.Vehicle, SuspendedVehicle or BogieVehicle, got "
-                        f"{type(vehicle).__name__}.")
-

@@ -13,13 +13,12 @@ import numpy as np
 
 from ..core.checks import as_array, is_concrete
 from ..core._custom_types import Array
-from .fields import REQUIRED, VEHICLE_FIELDS
+from .fields import GRAVITY, REQUIRED, VEHICLE_FIELDS
 from .display import vehicle_repr
 from .validation import check_frame_vehicle
 
 __all__ = ["Vehicle", "GRAVITY", "DEFAULTS", "PER_AXLE_FIELDS", "INFINITE_ALLOWED"]
 
-GRAVITY = 9.81  #: gravitational acceleration g [m/s^2] used throughout (the report's g)
 
 #: fields that may be left out, with their values (``wheel_loads = None``: from force and moment balance)
 DEFAULTS = {k: f.default for k, f in VEHICLE_FIELDS.items() if f.default is not REQUIRED}
