@@ -49,3 +49,10 @@ def test_simulation_shows_amplitude_and_result():
     text = repr(sol)
     assert text.startswith("Simulation(1 run over 0.5 s from 30 m/s:")
     assert " mm" in text and "max Y/Q=" in text and "result: ok" in text and "f64" not in text
+
+
+def test_vehicles_show_their_fields_with_units():
+    text = repr(jr.examples.two_axle())
+    assert "body_mass=20000 kg" in text and "rho0_wheel=0.45 m" in text and "f64" not in text
+    assert "primary_half_spacing=1 m" in repr(jr.examples.two_axle_elastic())
+    assert "bogie_positions=[9.5, -9.5] m" in repr(jr.examples.bogie_coach())

@@ -61,9 +61,13 @@ class BogieVehicle(eqx.Module):
     load of one wheel, ``g (m_body + n_b m_bogie + n m_wheelset) / (2 n)``: the coach is symmetric),
     :attr:`track_lateral_stiffness` (``inf``: the track is rigid).
 
+    The table :data:`jaxrail.vehicle.fields.BOGIE_VEHICLE_FIELDS` gives every field's unit, meaning, rule,
+    default and whether it may be per axle; :func:`jaxrail.vehicle.check_vehicle` runs the checks again.
+
     Raises:
         ValueError: a field missing, unknown, not finite, negative (stiffness, damping, anti-roll bar) or not
-            positive (masses, inertias, spacings, heights, yaw-damper series stiffness); a bogie without
+            positive (masses, inertias, spacings, heights, yaw-damper series stiffness); ``gamma0`` outside
+            ``(0, pi/2)``, ``poisson`` outside ``[0, 0.5]``; a bogie without
             wheelsets (empty ``bogie_axle_positions``); a vehicle without bogies; positions that coincide;
             ``rho0_wheel <= rho0``.
 

@@ -46,6 +46,9 @@ class SuspendedVehicle(eqx.Module):
     Validity: one rigid frame, wheelsets guided by linear springs and viscous dampers. Bogie frames, a
     secondary suspension and yaw dampers are not part of this description.
 
+    The fields' units, meanings, rules and defaults are in :data:`jaxrail.vehicle.fields.SUSPENDED_FIELDS`; a
+    vehicle file holds the frame in ``[vehicle]`` and these fields in ``[suspended_vehicle]``.
+
     Raises:
         ValueError: ``frame`` not a :class:`Vehicle`; a primary field with the wrong shape, not finite, negative
             (stiffness, damping) or not positive (``primary_half_spacing``). A stiffness of 0 is a free wheelset.

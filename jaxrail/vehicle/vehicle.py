@@ -73,11 +73,15 @@ class Vehicle(eqx.Module):
     wheel_loads ``Q_oi`` [N] (shape ``(n,)``): static vertical load of one wheel of axle ``i``; ``None`` computes
     them from force and moment balance (exact for ``n <= 2``, minimum-norm distribution for ``n > 2``).
 
+    Every field's unit, meaning, rule and default are in :data:`jaxrail.vehicle.fields.VEHICLE_FIELDS`;
+    :func:`jaxrail.vehicle.check_vehicle` runs these checks again on any vehicle, a batched one included.
+
     Raises:
         ValueError: for a non-physical vehicle (docs/theory.md §3), naming the field: a value that is NaN or
             infinite (``inf`` is allowed only where it has a meaning: ``rho0_wheel``, a cone, and
-            ``track_lateral_stiffness``, a rigid track); non-positive masses, inertias, radii, loads or rates;
-            ``gamma0 <= 0`` (no conicity, no hunting mode); ``rho0_wheel <= rho0``; a body inertia tensor that is
+            ``track_lateral_stiffness``, a rigid track); non-positive masses, inertias, radii, loads or spring
+            rates; a negative damper rate or cg_height; ``poisson`` outside ``[0, 0.5]``; ``gamma0`` outside
+            ``(0, pi/2)`` (at 0: no conicity, no hunting mode); ``rho0_wheel <= rho0``; a body inertia tensor that is
             not positive definite; a body statically unstable in roll (``c ell_cb^2 <= G_o h``)
             or pitch; centre of mass not at the origin of ``a_i``; loads that do not carry the weight.
 
