@@ -72,6 +72,7 @@ from .studies.sweep import sweep as sweep  # noqa: E402
 from .geometry import CircularGeometry as CircularGeometry  # noqa: E402
 from .models.first_order import FirstOrderModel as FirstOrderModel  # noqa: E402
 from .models.suspended import SuspendedModel as SuspendedModel  # noqa: E402
+from .models.bogie import BogieModel as BogieModel  # noqa: E402
 from .models.second_order import SecondOrderModel as SecondOrderModel  # noqa: E402
 from .vehicle import SuspendedVehicle as SuspendedVehicle  # noqa: E402
 from .vehicle import BogieVehicle as BogieVehicle  # noqa: E402
@@ -80,6 +81,8 @@ from .analysis.linear_stability import linearize as linearize  # noqa: E402
 from .analysis.linear_stability import linear_critical_speed as linear_critical_speed  # noqa: E402
 from .models import AbstractVehicleModel as AbstractVehicleModel  # noqa: E402
 from .models import Diagnostics as Diagnostics  # noqa: E402
+from .models import AbstractWheelRailModel as AbstractWheelRailModel  # noqa: E402
+from .models import SolverArgs as SolverArgs  # noqa: E402
 from .core import RESULT as RESULT  # noqa: E402
 from .core import result_name as result_name  # noqa: E402
 from .models.wheel_rail import nadal_limit as nadal_limit  # noqa: E402

@@ -85,7 +85,8 @@ def test_energy_conserved_without_damping_and_creep():
     for rtol in (1e-6, 1e-8):
         sol = jr.simulate(model, speed=30.0, t1=5.0, y0_lateral=0.008, rtol=rtol, atol=1e-3 * rtol)
         assert int(sol.result) == jr.SimulationResult.NADAL or int(sol.result) == jr.SimulationResult.OK
-        E = jax.vmap(model.energy)(sol.states)
+        args = model.solver_args(30.0)
+        E = jax.vmap(lambda y: model.energy(0.0, y, args))(sol.states)
         drifts.append(float(jnp.max(jnp.abs(E - E[0])) / E[0]))
     print(f"\nrelative energy drift over 5 s: rtol 1e-6: {drifts[0]:.2e}, rtol 1e-8: {drifts[1]:.2e}")
     # conserved to the integrator tolerance: drift of the order of rtol (x a few hundred steps) and falling with it
@@ -99,7 +100,7 @@ def test_gyroscopic_terms_are_power_neutral():
     model = FirstOrderModel(veh, creep_scale=0.0, gyroscopic=True)
     x = model.initial_state(0.004).at[7].set(0.01).at[5].set(0.02)
     dx = model.vector_field(0.0, x, (jnp.asarray(30.0), jnp.asarray(0.0)))
-    dE = jax.jvp(model.energy, (x,), (dx,))[1]
+    dE = jax.jvp(lambda y: model.energy(0.0, y, model.solver_args(30.0)), (x,), (dx,))[1]
     assert abs(float(dE)) < 1e-9  # W; exact up to round-off (the gyroscopic forces do no work)
 
 

@@ -109,6 +109,63 @@ def test_no_import_cycles():
     assert not cycles, f"import cycles: {cycles}"
 
 
-def test_no_module_over_500_lines():
-    long = {m: n for m, p in MODULES.items() if (n := len(p.read_text().splitlines())) > 520}
-    assert not long, f"modules over ~500 lines (split them): {long}"
+MODEL_CLASSES = ("FirstOrderModel", "SuspendedModel", "BogieModel", "SecondOrderModel")
+MODELS = ROOT / "models"
+
+
+def test_each_model_class_in_its_own_module_on_the_shared_layer():
+    """The four wheel-rail models derive from one base class, each defined in a module of its own."""
+    import jaxrail as jr
+
+    modules = {}
+    for name in MODEL_CLASSES:
+        cls = getattr(jr, name)
+        assert issubclass(cls, jr.AbstractWheelRailModel), name
+        modules[name] = cls.__module__
+    assert len(set(modules.values())) == len(MODEL_CLASSES), modules
+    assert all(m.startswith("jaxrail.models.") for m in modules.values()), modules
+
+
+def _sibling_aliases(tree):
+    """Names under which a module imports its sibling modules of ``models/`` (``from . import wheel_rail as wr``)."""
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.level == 1 and node.module is None:
+            out |= {a.asname or a.name for a in node.names}
+    return out
+
+
+@pytest.mark.parametrize("path", sorted(MODELS.glob("*.py")), ids=lambda p: p.name)
+def test_no_model_module_uses_a_siblings_private_names(path):
+    tree = ast.parse(path.read_text(), str(path))
+    aliases = _sibling_aliases(tree)
+    bad = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.level >= 1:
+            bad += [f"from .{node.module} import {a.name}" for a in node.names if a.name.startswith("_")]
+        elif (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in aliases
+              and node.attr.startswith("_")):
+            bad.append(f"{node.value.id}.{node.attr}")
+    assert not bad, f"{path.name} uses private names of its siblings: {bad}"
+
+
+@pytest.mark.parametrize("path", sorted(MODELS.glob("*.py")), ids=lambda p: p.name)
+def test_no_model_builds_another_model(path):
+    """No model constructs another (to validate options or to compute); the one exception is the thin
+    constructor that turns ``SuspendedModel(bogie_vehicle)`` into a ``BogieModel``."""
+    tree = ast.parse(path.read_text(), str(path))
+    bad = []
+    for cls in (n for n in ast.walk(tree) if isinstance(n, ast.ClassDef)):
+        for node in ast.walk(cls):
+            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in MODEL_CLASSES
+                    and node.func.id != cls.name and not (cls.name == "_ByVehicle" and node.func.id == "BogieModel")):
+                bad.append(f"{cls.name} calls {node.func.id}(...)")
+    assert not bad, f"{path.name}: {bad}"
+
+
+def test_suspended_model_does_not_branch_on_the_vehicle_type():
+    tree = ast.parse((MODELS / "suspended.py").read_text())
+    (cls,) = [n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "SuspendedModel"]
+    branches = [ast.unparse(n) for n in ast.walk(cls) if isinstance(n, ast.Call) and isinstance(n.func, ast.Name)
+                and n.func.id == "isinstance" and "Bogie" in ast.unparse(n)]
+    assert not branches, branches

@@ -3,6 +3,8 @@ vehicle models on the contract :class:`AbstractVehicleModel` (:mod:`jaxrail.mode
 
 from .base import AbstractVehicleModel as AbstractVehicleModel
 from .base import Diagnostics as Diagnostics
+from .base import SolverArgs as SolverArgs
+from .wheel_rail_model import AbstractWheelRailModel as AbstractWheelRailModel
 
 from .linear import LinearLateral as LinearLateral
 from .linear import LinearSymmetric as LinearSymmetric
@@ -14,4 +16,5 @@ from .linear import symmetric_eigenvalues as symmetric_eigenvalues
 from .linear import symmetric_matrices as symmetric_matrices
 from .first_order import FirstOrderModel as FirstOrderModel
 from .suspended import SuspendedModel as SuspendedModel
+from .bogie import BogieModel as BogieModel
 from .second_order import SecondOrderModel as SecondOrderModel

@@ -5,8 +5,8 @@ A concrete model is an ``eqx.Module`` subclass of :class:`AbstractVehicleModel` 
 static fields, and it provides
 
 - ``state_names`` (the state layout; ``n_state`` follows) and ``n_wheelsets``;
-- ``vector_field(t, y, args)``: ``dy/dT`` [SI, per second] for diffrax, with ``args = model.solver_args(V0, a)``
-  (``V = V0 + a T``, m/s and m/s^2; a model may add precomputed constants to ``args``);
+- ``vector_field(t, y, args)``: ``dy/dT`` [SI, per second] for diffrax, with ``args = model.solver_args(V0, a)``,
+  a :class:`SolverArgs` (``V = V0 + a T``, m/s and m/s^2, and the constants a model computes once per solve);
 - ``initial_state(y0_lateral, yaw, lateral_velocity)`` and ``centred_state()``;
 - ``diagnostics(t, y, args)``: a :class:`Diagnostics` (wheelset lateral shifts, wheel forces, ``Y/Q``, body
   lateral acceleration, traction) for saved points;
@@ -31,9 +31,64 @@ import equinox as eqx
 import jax.numpy as jnp
 
 from ..core._custom_types import Array, ArrayLike
-from ..core.checks import as_array
+from ..core.checks import as_array, require
 
-__all__ = ["AbstractVehicleModel", "Diagnostics", "within_rails"]
+__all__ = ["AbstractVehicleModel", "Diagnostics", "SolverArgs", "as_solver_args", "within_rails", "require_start",
+           "START_MARGIN", "START_YAW_LIMIT"]
+
+START_MARGIN = 0.010  #: how far beyond the flange clearance [m] a wheelset may start (and stay: the derail limit)
+START_YAW_LIMIT = 0.05  #: largest yaw [rad] of a possible start
+
+
+class SolverArgs(eqx.Module):
+    """The ``args`` of a model's vector field: the prescribed motion and the constants computed once per solve.
+
+    ``speed`` ``V0`` [m/s] and ``acceleration`` ``a`` [m/s^2] give ``V(T) = V0 + a T`` and the distance run
+    ``s(T) = V0 T + a T^2 / 2``; ``inverse_mass`` (a constant mass matrix's inverse) and ``creep_coefficients``
+    (Kalker's ``C11, C22, C23`` of the creep patch, (3,)) are ``None`` where a model does not precompute them.
+    Indexing gives the ``(V0, a)`` pair (``args[0]``, ``args[1]``) for models written against that form.
+
+    Example:
+        >>> args = jr.FirstOrderModel(jr.examples.two_axle()).solver_args(30.0)
+        >>> args.speed_at(2.0)    # 30 m/s
+    """
+
+    speed: Array
+    acceleration: Array
+    inverse_mass: Array | None = None
+    creep_coefficients: Array | None = None
+
+    def speed_at(self, t) -> Array:
+        """``V(T) = V0 + a T`` [m/s]."""
+        return self.speed + self.acceleration * t
+
+    def distance_at(self, t) -> Array:
+        """``s(T) = V0 T + a T^2 / 2`` [m]."""
+        return self.speed * t + 0.5 * self.acceleration * t**2
+
+    def __getitem__(self, index):
+        return (self.speed, self.acceleration)[index]
+
+
+def as_solver_args(args) -> SolverArgs:
+    """``args`` as a :class:`SolverArgs`: itself, or a ``(V0, a)`` pair [m/s, m/s^2] with nothing precomputed."""
+    if isinstance(args, SolverArgs):
+        return args
+    if len(args) != 2:
+        raise ValueError(f"solver args must be a jaxrail.SolverArgs (model.solver_args(V0, a)) or a pair (V0, a), "
+                         f"got {len(args)} entries.")
+    return SolverArgs(as_array(args[0]), as_array(args[1]))
+
+
+def require_start(shifts, yaw, clearance, what: str = "initial lateral offset") -> None:
+    """Raise ``ValueError`` (concrete values) for a start with a wheelset shift beyond the flange clearance plus
+    :data:`START_MARGIN` or a yaw of :data:`START_YAW_LIMIT` or more: the wheelsets would be off the rails."""
+    shifts, yaw = as_array(shifts), as_array(yaw)
+    require(jnp.all(jnp.isfinite(yaw) & (jnp.abs(yaw) < START_YAW_LIMIT)),
+            f"initial yaw {yaw} rad is impossible (|yaw| < {START_YAW_LIMIT} rad).")
+    require(jnp.all(jnp.isfinite(shifts) & (jnp.abs(shifts) < clearance + START_MARGIN)),
+            f"{what} {shifts} m is impossible: beyond the flange clearance {clearance} m + "
+            f"{1000 * START_MARGIN:g} mm (the wheelsets would be off the rails).")
 
 
 class Diagnostics(eqx.Module):
@@ -96,9 +151,9 @@ class AbstractVehicleModel(eqx.Module):
         return float("inf")
 
     # -- dynamics -----------------------------------------------------------------------------------------------
-    def solver_args(self, speed: ArrayLike, acceleration: ArrayLike = 0.0):
-        """``args`` for :meth:`vector_field` at ``V(T) = speed + acceleration T``; default ``(V0, a)``."""
-        return as_array(speed), as_array(acceleration)
+    def solver_args(self, speed: ArrayLike, acceleration: ArrayLike = 0.0) -> SolverArgs:
+        """``args`` for :meth:`vector_field` at ``V(T) = speed + acceleration T`` (a :class:`SolverArgs`)."""
+        return SolverArgs(as_array(speed), as_array(acceleration))
 
     @abc.abstractmethod
     def vector_field(self, t, y, args) -> Array:
@@ -115,7 +170,7 @@ class AbstractVehicleModel(eqx.Module):
     def forward_speed(self, t, y, args) -> Array:
         """The vehicle's forward speed [m/s] at ``(t, y)``; default the prescribed ``V(T) = V0 + a T`` of
         :meth:`solver_args` (a model with the forward motion as a coordinate returns its rate)."""
-        return args[0] + args[1] * t
+        return as_solver_args(args).speed_at(t)
 
     def energy(self, t, y, args) -> Array:
         """Mechanical energy [J] where the model defines one."""
@@ -129,22 +184,27 @@ class AbstractVehicleModel(eqx.Module):
     @abc.abstractmethod
     def initial_state(self, y0_lateral: ArrayLike = 0.0, yaw: ArrayLike = 0.0,
                       lateral_velocity: ArrayLike = 0.0) -> Array:
-        """A state from an initial lateral offset [m] (report sign: to the right), yaw [rad] and lateral rate [m/s]."""
+        """A state from an initial lateral offset [m] (report sign: to the right), yaw [rad] and lateral rate [m/s].
+
+        Raises ValueError (concrete inputs) for an impossible start (:func:`require_start`)."""
 
     def is_possible_state(self, y) -> Array:
-        """Whether ``y`` is physically possible: finite, wheelsets within 10 mm beyond the flange clearance.
+        """Whether ``y`` is physically possible: finite, wheelsets within :data:`START_MARGIN` beyond the flange
+        clearance.
 
         Pure (vmappable); :func:`jaxrail.simulate` and :func:`jaxrail.ensemble` refuse a start that is not.
         """
-        return within_rails(self, y, self.solver_args(1.0, 0.0))
+        return within_rails(self, y, SolverArgs(jnp.ones(()), jnp.zeros(())))
 
     def check(self) -> None:
         """Raise ``ValueError`` for physically impossible parameters (concrete values; a no-op when traced)."""
 
 
-def within_rails(model: AbstractVehicleModel, y, args) -> Array:
-    """Whether the state ``y`` is finite with every wheelset within 10 mm beyond the flange clearance, its shifts
-    taken by ``model.lateral_shifts`` at ``T = 0`` with ``args`` (e.g. ``(V0, a)`` where a model's shifts need
-    no more of its :meth:`~AbstractVehicleModel.solver_args`). Pure (vmappable)."""
+def within_rails(model: AbstractVehicleModel, y, args, yaws=None) -> Array:
+    """Whether the state ``y`` is finite with every wheelset within :data:`START_MARGIN` beyond the flange
+    clearance, its shifts taken by ``model.lateral_shifts`` at ``T = 0`` with ``args`` (a :class:`SolverArgs` or
+    ``(V0, a)`` where a model's shifts need no more), and every entry of ``yaws`` [rad] (optional) below
+    :data:`START_YAW_LIMIT`. Pure (vmappable)."""
     shifts = model.lateral_shifts(jnp.zeros(()), jnp.where(jnp.isfinite(y), y, 0.0), args)
-    return jnp.all(jnp.isfinite(y)) & jnp.all(jnp.abs(shifts) < model.flange_clearance + 0.010)
+    ok = jnp.all(jnp.isfinite(y)) & jnp.all(jnp.abs(shifts) < model.flange_clearance + START_MARGIN)
+    return ok if yaws is None else ok & jnp.all(jnp.abs(yaws) < START_YAW_LIMIT)

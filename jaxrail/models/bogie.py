@@ -1,4 +1,4 @@
-"""The equations of a bogie vehicle (:class:`jaxrail.BogieVehicle`) in :class:`jaxrail.SuspendedModel`.
+"""The nonlinear model of a bogie vehicle (:class:`jaxrail.BogieVehicle`): :class:`BogieModel`.
 
 The classic lateral model of a coach: body lateral, roll and yaw; each bogie frame lateral and yaw; each wheelset
 lateral and yaw, its roll and heave following the contact geometry as in :class:`jaxrail.FirstOrderModel`; one
@@ -51,229 +51,243 @@ neglected (as the first-order model).
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..core._custom_types import Array
-from ..core.checks import as_array, require
+from ..core._custom_types import Array, ArrayLike
+from ..core.checks import as_array, host, require
 from ..vehicle import GRAVITY
+from ..vehicle.bogie import BOGIE_FIELDS, BogieVehicle
 from . import wheel_rail as wr
-from .base import Diagnostics, within_rails
+from .base import Diagnostics, SolverArgs, as_solver_args, require_start, within_rails
+from .frame import flange_force
+from .wheel_rail_model import AbstractWheelRailModel
 
-__all__ = ["state_names", "mass_diagonal", "potential", "forces", "vector_field", "initial_state", "TAU_NO_DAMPER"]
+__all__ = ["BogieModel", "TAU_NO_DAMPER"]
 
 TAU_NO_DAMPER = 1e-3  #: relaxation time [s] of a yaw damper's series element when yaw_damper_rate = 0
 
 
-def layout(veh):
-    """``(nb, n)``: the numbers of bogies and wheelsets."""
-    return veh.n_bogies, veh.n_axles
+class BogieModel(AbstractWheelRailModel):
+    """The nonlinear lateral model of a body on bogie frames on elastically guided wheelsets (module docstring).
 
+    Args:
+        vehicle: a :class:`jaxrail.BogieVehicle` (SI); every field is an array leaf (sweepable, e.g.
+            ``jr.set_param(model, "vehicle.yaw_damper_rate", 3e5)``).
+        creep, geometry, track, flange_stiffness, flange_clearance, creep_scale, patch: as
+            :class:`jaxrail.SuspendedModel` (``flange_clearance`` sets the vehicle's ``half_clearance``).
 
-def n_coordinates(veh) -> int:
-    """Number of coordinates ``Q``: body (3), each bogie (2), each wheelset (2)."""
-    nb, n = layout(veh)
-    return 3 + 2 * nb + 2 * n
+    ``jr.SuspendedModel(bogie_vehicle)`` builds the same model.
 
+    Example:
+        >>> coach = jr.BogieModel(jr.examples.bogie_coach())
+        >>> jr.linear_critical_speed(coach, 10.0, 300.0)    # m/s
+    """
 
-def state_names(veh) -> tuple[str, ...]:
-    """Names of the state ``(Q, dQ/dT, F)`` (see the module docstring): metres, radians, their rates, newtons."""
-    nb, n = layout(veh)
-    q = (("y_c", "phi_c", "psi_c") + tuple(f"y_b{j}" for j in range(nb)) + tuple(f"psi_b{j}" for j in range(nb))
-         + tuple(f"y_w{i}" for i in range(n)) + tuple(f"psi_w{i}" for i in range(n)))
-    return q + tuple(f"{x}_dot" for x in q) + tuple(f"F_yd{j}" for j in range(nb))
+    vehicle: BogieVehicle
 
+    vehicle_class: ClassVar[type] = BogieVehicle
 
-def mass_diagonal(veh) -> Array:
-    """The diagonal of ``M`` [kg, kg m^2]."""
-    nb, n = layout(veh)
-    one = lambda x, k: jnp.broadcast_to(x, (k,))  # noqa: E731
-    return jnp.concatenate([jnp.stack([veh.body_mass, veh.body_roll_inertia, veh.body_yaw_inertia]),
-                            one(veh.bogie_mass, nb), one(veh.bogie_yaw_inertia, nb), one(veh.wheelset_mass, n),
-                            one(veh.wheelset_yaw_inertia, n)])
+    @staticmethod
+    def contact_data(vehicle):
+        return vehicle
 
+    # -- layout ---------------------------------------------------------------------------------------------------
+    @property
+    def n_bogies(self) -> int:
+        return self.vehicle.n_bogies
 
-def _split_q(veh, Q):
-    nb, n = layout(veh)
-    yc, phic, psic = Q[0], Q[1], Q[2]
-    yb, psib = Q[3:3 + nb], Q[3 + nb:3 + 2 * nb]
-    yw, psiw = Q[3 + 2 * nb:3 + 2 * nb + n], Q[3 + 2 * nb + n:]
-    return yc, phic, psic, yb, psib, yw, psiw
+    @property
+    def n_coordinates(self) -> int:
+        """Number of coordinates ``Q``: body (3), each bogie (2), each wheelset (2)."""
+        return 3 + 2 * self.n_bogies + 2 * self.n_axles
 
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """Names of the state ``(Q, dQ/dT, F)`` (module docstring): metres, radians, their rates, newtons."""
+        nb, n = self.n_bogies, self.n_axles
+        q = (("y_c", "phi_c", "psi_c") + tuple(f"y_b{j}" for j in range(nb)) + tuple(f"psi_b{j}" for j in range(nb))
+             + tuple(f"y_w{i}" for i in range(n)) + tuple(f"psi_w{i}" for i in range(n)))
+        return q + tuple(f"{x}_dot" for x in q) + tuple(f"F_yd{j}" for j in range(nb))
 
-def _deflections(veh, Q):
-    """Secondary lateral ``ds`` (nb,), relative yaw ``th`` (nb,), primary lateral ``dp`` (n,) and yaw ``dpsi``."""
-    yc, phic, psic, yb, psib, yw, psiw = _split_q(veh, Q)
-    jb = veh.axle_bogie
-    ds = yc + veh.bogie_positions * psic - (veh.body_cg_height - veh.secondary_height) * phic - yb
-    dp = yw - yb[jb] - veh.axle_offsets * psib[jb]
-    return ds, psib - psic, dp, psiw - psib[jb]
+    @property
+    def _i0(self) -> int:
+        """Index of the first wheelset coordinate in ``Q``."""
+        return 3 + 2 * self.n_bogies
 
+    def mass_diagonal(self) -> Array:
+        """The diagonal of ``M`` [kg, kg m^2]."""
+        veh, nb, n = self.contact_vehicle, self.n_bogies, self.n_axles
+        one = lambda x, k: jnp.broadcast_to(x, (k,))  # noqa: E731
+        return jnp.concatenate([jnp.stack([veh.body_mass, veh.body_roll_inertia, veh.body_yaw_inertia]),
+                                one(veh.bogie_mass, nb), one(veh.bogie_yaw_inertia, nb), one(veh.wheelset_mass, n),
+                                one(veh.wheelset_yaw_inertia, n)])
 
-def _elastic(veh, Q, w_i, phi_i, stiff: bool):
-    """The quadratic form of the springs (``stiff``) or the Rayleigh function of the dampers (rates given)."""
-    ds, th, dp, dpsi = _deflections(veh, Q)
-    phic = Q[1]
-    pa = veh.per_axle
-    e = wr.spring_deflections(0.0, 0.0, w_i, phi_i, pa("primary_vertical_half_spacing"))
-    if stiff:
-        ksy, ksz, kpy, kpx, kpz = (veh.secondary_lateral_stiffness, veh.secondary_vertical_stiffness,
-                                   pa("primary_lateral_stiffness"), pa("primary_longitudinal_stiffness"),
-                                   pa("primary_vertical_stiffness"))
-        extra = 0.5 * veh.n_bogies * veh.anti_roll_stiffness * phic**2 + jnp.sum(0.5 * veh.secondary_yaw_stiffness
-                                                                              * th**2)
-    else:
-        ksy, ksz, kpy, kpx, kpz = (veh.secondary_lateral_damping, veh.secondary_vertical_damping,
-                                   pa("primary_lateral_damping"), pa("primary_longitudinal_damping"),
-                                   pa("primary_vertical_damping"))
-        extra = 0.0
-    sec = jnp.sum(ksy * ds**2) + veh.n_bogies * ksz * veh.secondary_half_spacing**2 * phic**2
-    prim = jnp.sum(kpy * dp**2 + kpx * pa("primary_half_spacing")**2 * dpsi**2) + jnp.sum(0.5 * kpz[:, None] * e**2)
-    return sec + prim + extra
+    def mass_matrix(self) -> Array:
+        """``M = diag(m_c, I_cx, I_cz, m_b.., I_bz.., m_w.., I_wz..)`` [kg, kg m^2]."""
+        return jnp.diag(self.mass_diagonal())
 
+    # -- energies -------------------------------------------------------------------------------------------------
+    def _deflections(self, Q):
+        """Secondary lateral ``ds`` (nb,), relative yaw ``th`` (nb,), primary lateral ``dp`` (n,) and yaw ``dpsi``."""
+        veh, nb, n = self.vehicle, self.n_bogies, self.n_axles
+        yc, phic, psic = Q[0], Q[1], Q[2]
+        yb, psib = Q[3:3 + nb], Q[3 + nb:3 + 2 * nb]
+        yw, psiw = Q[3 + 2 * nb:3 + 2 * nb + n], Q[3 + 2 * nb + n:]
+        jb = veh.axle_bogie
+        ds = yc + veh.bogie_positions * psic - (veh.body_cg_height - veh.secondary_height) * phic - yb
+        dp = yw - yb[jb] - veh.axle_offsets * psib[jb]
+        return ds, psib - psic, dp, psiw - psib[jb]
 
-def potential(model, Q, w_i, phi_i, y) -> Array:
-    """``U`` [J] of the module docstring without the yaw-damper springs (a function of the coordinates)."""
-    veh, g = model.vehicle, GRAVITY
-    Gw = g * veh.wheelset_mass
-    Fp = veh.wheel_loads - 0.5 * Gw  # primary preload per axle box
-    e = wr.spring_deflections(0.0, 0.0, w_i, phi_i, veh.per_axle("primary_vertical_half_spacing"))
-    U = (_elastic(veh, Q, w_i, phi_i, True) + jnp.sum(Fp[:, None] * e) - jnp.sum(Gw * w_i)
-         - 0.5 * g * veh.body_mass * (veh.body_cg_height - veh.secondary_height) * Q[1] ** 2)
-    gap = jnp.where(jnp.abs(y) > model.flange_clearance, jnp.abs(y) - model.flange_clearance, 0.0)
-    return U + 0.5 * model.flange_stiffness * jnp.sum(gap**2)
+    def _elastic(self, Q, w_i, phi_i, stiff: bool):
+        """The quadratic form of the springs (``stiff``) or the Rayleigh function of the dampers (rates given)."""
+        veh = self.vehicle
+        ds, th, dp, dpsi = self._deflections(Q)
+        phic = Q[1]
+        pa = veh.per_axle
+        e = wr.spring_deflections(0.0, 0.0, w_i, phi_i, pa("primary_vertical_half_spacing"))
+        if stiff:
+            ksy, ksz, kpy, kpx, kpz = (veh.secondary_lateral_stiffness, veh.secondary_vertical_stiffness,
+                                       pa("primary_lateral_stiffness"), pa("primary_longitudinal_stiffness"),
+                                       pa("primary_vertical_stiffness"))
+            extra = (0.5 * veh.n_bogies * veh.anti_roll_stiffness * phic**2
+                     + jnp.sum(0.5 * veh.secondary_yaw_stiffness * th**2))
+        else:
+            ksy, ksz, kpy, kpx, kpz = (veh.secondary_lateral_damping, veh.secondary_vertical_damping,
+                                       pa("primary_lateral_damping"), pa("primary_longitudinal_damping"),
+                                       pa("primary_vertical_damping"))
+            extra = 0.0
+        sec = jnp.sum(ksy * ds**2) + veh.n_bogies * ksz * veh.secondary_half_spacing**2 * phic**2
+        prim = (jnp.sum(kpy * dp**2 + kpx * pa("primary_half_spacing")**2 * dpsi**2)
+                + jnp.sum(0.5 * kpz[:, None] * e**2))
+        return sec + prim + extra
 
+    def potential(self, Q, w_i, phi_i, y) -> Array:
+        """``U`` [J] of the module docstring without the yaw-damper springs (a function of the coordinates)."""
+        veh, g = self.vehicle, GRAVITY
+        Gw = g * veh.wheelset_mass
+        Fp = veh.wheel_loads - 0.5 * Gw  # primary preload per axle box
+        e = wr.spring_deflections(0.0, 0.0, w_i, phi_i, veh.per_axle("primary_vertical_half_spacing"))
+        U = (self._elastic(Q, w_i, phi_i, True) + jnp.sum(Fp[:, None] * e) - jnp.sum(Gw * w_i)
+             - 0.5 * g * veh.body_mass * (veh.body_cg_height - veh.secondary_height) * Q[1] ** 2)
+        gap = jnp.where(jnp.abs(y) > self.flange_clearance, jnp.abs(y) - self.flange_clearance, 0.0)
+        return U + 0.5 * self.flange_stiffness * jnp.sum(gap**2)
 
-def _split(model, t, state, args):
-    nq = n_coordinates(model.vehicle)
-    V0, acc = args[0], args[1]
-    return state[:nq], state[nq:2 * nq], state[2 * nq:], V0 * t + 0.5 * acc * t**2, V0 + acc * t
+    def _split(self, t, state, args):
+        args = as_solver_args(args)
+        nq = self.n_coordinates
+        return state[:nq], state[nq:2 * nq], state[2 * nq:], args.distance_at(t), args.speed_at(t)
 
+    def _axles(self, Q, Qd, s, V) -> wr.AxleKinematics:
+        i0, n = self._i0, self.n_axles
+        return wr.axle_kinematics(self.contact_geometry, self.track, s, self.vehicle.axle_positions,
+                                  Q[i0:i0 + n], Qd[i0:i0 + n], V)
 
-def _kinematics(model, geometry, Q, Qd, s, V):
-    veh = model.vehicle
-    nb, n = layout(veh)
-    i0 = 3 + 2 * nb
-    return wr.axle_kinematics(geometry, model.track, s, veh.axle_positions, Q[i0:i0 + n], Qd[i0:i0 + n], V)
+    def lateral_shifts(self, t, state, args) -> Array:
+        """Wheelset shifts relative to the track ``y_i = -y_wi - alignment(s + a_i)`` [m] (positive left)."""
+        Q, _, _, s, _ = self._split(t, state, args)
+        i0 = self._i0
+        return -Q[i0:i0 + self.n_axles] - self.track(s + self.vehicle.axle_positions)[0]
 
+    # -- forces ---------------------------------------------------------------------------------------------------
+    def forces(self, t, state, speed, coefficients=None):
+        """``(M^-1 Q_gen (nq,), dF/dT (nb,), Diagnostics)`` at ``(t, state)``; ``speed`` a :class:`SolverArgs` or
+        ``(V0, dV/dT)``; ``coefficients`` Kalker's coefficients of the creep patch (3,) when precomputed."""
+        veh, g = self.contact_vehicle, GRAVITY
+        nb, n, i0 = self.n_bogies, self.n_axles, self._i0
+        Q, Qd, F, s, V = self._split(t, state, speed)
+        k = self._axles(Q, Qd, s, V)
 
-def lateral_shifts(model, t, state, args) -> Array:
-    """Wheelset shifts relative to the track ``y_i = -y_wi - alignment(s + a_i)`` [m] (positive left)."""
-    veh = model.vehicle
-    Q, _, _, s, _ = _split(model, t, state, args)
-    i0 = 3 + 2 * veh.n_bogies
-    return -Q[i0:i0 + veh.n_axles] - model.track(s + veh.axle_positions)[0]
+        # springs and dampers: gradients in the coordinates and in the constraint's w_i, phi_i (chained to y_wi)
+        Uq, Uw, Up, Uy = jax.grad(self.potential, argnums=(0, 1, 2, 3))(Q, k.heave, k.roll, k.y)
+        Rq, Rw, Rp = jax.grad(lambda qd, wd, pd: self._elastic(qd, wd, pd, False), argnums=(0, 1, 2))(
+            Qd, k.heave_rate, k.roll_rate)
+        grad = (Uq + Rq).at[i0:i0 + n].add((Uw + Rw) * k.dw_dv + (Up + Rp) * k.dphi_dv - Uy)
 
+        # primary vertical forces on the axles (downward) and their roll moment
+        Gw = g * veh.wheelset_mass
+        bz = veh.per_axle("primary_vertical_half_spacing")
+        e = wr.spring_deflections(0.0, 0.0, k.heave, k.roll, bz)
+        ed = wr.spring_deflections(0.0, 0.0, k.heave_rate, k.roll_rate, bz)
+        Fs = (veh.per_axle("primary_vertical_stiffness")[:, None] * e
+              + veh.per_axle("primary_vertical_damping")[:, None] * ed + (veh.wheel_loads - 0.5 * Gw)[:, None])
+        load, Mx_s = Gw + jnp.sum(Fs, axis=-1), bz * (Fs[:, 0] - Fs[:, 1])
 
-def forces(model, t, state, speed):
-    """``(M^-1 Q_gen (nq,), dF/dT (nb,), Diagnostics)`` at ``(t, state)``; ``speed = (V0, dV/dT)``."""
-    veh, g = model.vehicle, GRAVITY
-    nb, n = layout(veh)
-    i0 = 3 + 2 * nb
-    law, geometry = model.creep_law, model.contact_geometry
-    Q, Qd, F, s, V = _split(model, t, state, speed)
-    y, geo, dgeo, w_i, phi_i, yd, wd_i, phid_i = _kinematics(model, geometry, Q, Qd, s, V)
-    dw_dv, dphi_dv = dgeo[:, 0], -dgeo[:, 1]  # y = -v: d/dv = -d/dy
+        psiw, psiwd = Q[i0 + n:], Qd[i0 + n:]
+        c = wr.contact_forces(self.creep_forces(coefficients), k, load, Mx_s, lateral_rate=Qd[i0:i0 + n], yaw=psiw,
+                              yaw_rate=psiwd, speed=V, vehicle=veh)
+        F_axle = c.FyT + c.FzT * k.dw_dv + c.MxT * k.dphi_dv
 
-    # springs and dampers: gradients in the coordinates and in the constraint's w_i, phi_i (chained to y_wi)
-    Uq, Uw, Up, Uy = jax.grad(lambda q, w, p, yy: potential(model, q, w, p, yy), argnums=(0, 1, 2, 3))(
-        Q, w_i, phi_i, y)
-    Rq, Rw, Rp = jax.grad(lambda qd, wd, pd: _elastic(veh, qd, wd, pd, False), argnums=(0, 1, 2))(Qd, wd_i, phid_i)
-    grad = (Uq + Rq).at[i0:i0 + n].add((Uw + Rw) * dw_dv + (Up + Rp) * dphi_dv - Uy)
+        # yaw dampers: moments and the series element's relaxation
+        byd, kyd, cyd = veh.yaw_damper_half_spacing, veh.yaw_damper_stiffness, veh.yaw_damper_rate
+        relax = jnp.where(cyd > 0, kyd / jnp.where(cyd > 0, cyd, 1.0), 1.0 / TAU_NO_DAMPER)
+        thd = Qd[3 + nb:3 + 2 * nb] - Qd[2]
+        dF = jnp.where(cyd > 0, kyd * byd * thd, 0.0) - relax * F  # no damper (c_yd = 0): F relaxes to 0
+        Qyd = jnp.zeros_like(Q).at[3 + nb:3 + 2 * nb].add(-2 * byd * F).at[2].add(2 * byd * jnp.sum(F))
 
-    # primary vertical forces on the axles (downward) and their roll moment
-    Gw = g * veh.wheelset_mass
-    bz = veh.per_axle("primary_vertical_half_spacing")
-    e = wr.spring_deflections(0.0, 0.0, w_i, phi_i, bz)
-    ed = wr.spring_deflections(0.0, 0.0, wd_i, phid_i, bz)
-    Fs = (veh.per_axle("primary_vertical_stiffness")[:, None] * e + veh.per_axle("primary_vertical_damping")[:, None]
-          * ed + (veh.wheel_loads - 0.5 * Gw)[:, None])
-    load, Mx_s = Gw + jnp.sum(Fs, axis=-1), bz * (Fs[:, 0] - Fs[:, 1])
+        Qgen = -grad + Qyd + jnp.zeros_like(Q).at[i0:i0 + n].add(F_axle).at[i0 + n:].add(c.Mz)
+        Qdd = Qgen / self.mass_diagonal()
+        diag = wr.rail_diagnostics(c, k.y, Qdd[0], flange=flange_force(k.y, self.flange_stiffness,
+                                                                       self.flange_clearance),
+                                   normal_resultant=(load + c.FzT) * k.dw_dv + (Mx_s + c.MxT) * k.dphi_dv,
+                                   yaw=psiw, rolling_radius=veh.rolling_radius)
+        return Qdd, dF, diag
 
-    psiw, psiwd = Q[i0 + n:], Qd[i0 + n:]
-    c = wr.contact_forces(law, wr.creep_patch(veh, model.patch), model.creep_scale, geo, load, Mx_s,
-                          Qd[i0:i0 + n], psiwd, psiw, jnp.zeros(n), phid_i, wd_i, veh.contact_half_distance,
-                          veh.rolling_radius, V)
-    F_axle = c["FyT"] + c["FzT"] * dw_dv + c["MxT"] * dphi_dv
+    def solver_args(self, speed, acceleration=0.0) -> SolverArgs:
+        """The :class:`SolverArgs` with Kalker's coefficients of the creep patch (the mass matrix is diagonal)."""
+        return super().solver_args(speed, acceleration)
 
-    # yaw dampers: moments and the series element's relaxation
-    byd, kyd, cyd = veh.yaw_damper_half_spacing, veh.yaw_damper_stiffness, veh.yaw_damper_rate
-    relax = jnp.where(cyd > 0, kyd / jnp.where(cyd > 0, cyd, 1.0), 1.0 / TAU_NO_DAMPER)
-    thd = Qd[3 + nb:3 + 2 * nb] - Qd[2]
-    dF = jnp.where(cyd > 0, kyd * byd * thd, 0.0) - relax * F  # no damper (c_yd = 0): F relaxes to 0
-    Qyd = jnp.zeros_like(Q).at[3 + nb:3 + 2 * nb].add(-2 * byd * F).at[2].add(2 * byd * jnp.sum(F))
+    def vector_field(self, t, state, args) -> Array:
+        """``dy/dT = (dQ/dT, Q'', dF/dT)`` of Lagrange's equations and the yaw dampers (module docstring) [SI]."""
+        args = as_solver_args(args)
+        nq = self.n_coordinates
+        Qdd, dF, _ = self.forces(t, state, args, args.creep_coefficients)
+        return jnp.concatenate([state[nq:2 * nq], Qdd, dF])
 
-    Qgen = -grad + Qyd + jnp.zeros_like(Q).at[i0:i0 + n].add(F_axle).at[i0 + n:].add(c["Mz"])
-    Qdd = Qgen / mass_diagonal(veh)
+    __call__ = vector_field
 
-    Y, Qv = wr.rail_forces(c["N"], c["Ty"], c["gam"])
-    Ff = model.flange_stiffness * jnp.where(jnp.abs(y) > model.flange_clearance,
-                                            jnp.abs(y) - model.flange_clearance, 0.0)
-    Y = Y + jnp.stack([jnp.where(y < 0, Ff, 0.0), jnp.where(y > 0, -Ff, 0.0)], axis=-1)
-    YQ = jnp.maximum(Y[:, 0] / Qv[:, 0], -Y[:, 1] / Qv[:, 1])
-    FyN = (load + c["FzT"]) * dw_dv + (Mx_s + c["MxT"]) * dphi_dv
-    H = -(FyN + c["FyT"]) + jnp.where(y < 0, Ff, -Ff)
-    L = wr.traction(c["Tx"], Y, Qv, c["rad"], c["gam"], psiw, veh.rolling_radius)
-    diag = Diagnostics(y=y, YQ=YQ, lateral_acceleration=Qdd[0], traction=L, N=c["N"], Tx=c["Tx"], Ty=c["Ty"], Y=Y,
-                       Q=Qv, H=H, creepage_x=c["nu_x"], creepage_y=c["nu_y"], flange=Ff)
-    return Qdd, dF, diag
+    def diagnostics(self, t, state, args) -> Diagnostics:
+        """Wheel forces, Y/Q, creepages, traction (52,10) and the body's lateral acceleration at one state."""
+        args = as_solver_args(args)
+        return self.forces(t, state, args, args.creep_coefficients)[2]
 
+    def energy(self, t, state, args) -> Array:
+        """``Q'^T M Q'/2 + U + sum_j F_j^2 / k_yd`` [J] (conserved without dampers and creep)."""
+        Q, Qd, F, s, _ = self._split(t, state, args)
+        k = self._axles(Q, jnp.zeros_like(Q), s, jnp.zeros(()))
+        return (0.5 * jnp.sum(self.mass_diagonal() * Qd**2) + self.potential(Q, k.heave, k.roll, k.y)
+                + jnp.sum(F**2) / self.vehicle.yaw_damper_stiffness)
 
-def vector_field(model, t, state, args) -> Array:
-    """``dy/dT = (dQ/dT, Q'', dF/dT)`` of Lagrange's equations and the yaw dampers (module docstring) [SI]."""
-    nq = n_coordinates(model.vehicle)
-    Qdd, dF, _ = forces(model, t, state, args[:2])
-    return jnp.concatenate([state[nq:2 * nq], Qdd, dF])
+    # -- states ---------------------------------------------------------------------------------------------------
+    def initial_state(self, y0_lateral: ArrayLike = 0.0, yaw: ArrayLike = 0.0, lateral_velocity: ArrayLike = 0.0):
+        """The whole vehicle displaced as one rigid body: offset ``y0`` [m] (report sign: to the right), yaw [rad]
+        and lateral rate [m/s]; every suspension undeflected. Raises ValueError for a start off the rails."""
+        veh, nb, n = self.vehicle, self.n_bogies, self.n_axles
+        y0, ps, vd = as_array(y0_lateral), as_array(yaw), as_array(lateral_velocity)
+        require_start(y0 + veh.axle_positions * ps, ps, self.flange_clearance,
+                      what=f"initial lateral offset {y0} m with yaw {ps} rad puts a wheelset at")
+        lat = jnp.concatenate([y0[None], jnp.zeros(2), y0 + veh.bogie_positions * ps, jnp.full(nb, ps),
+                               y0 + veh.axle_positions * ps, jnp.full(n, ps)]).at[2].set(ps)
+        rate = np.zeros(self.n_coordinates)
+        rate[[0] + list(range(3, 3 + nb)) + list(range(3 + 2 * nb, 3 + 2 * nb + n))] = 1.0
+        return jnp.concatenate([lat, vd * jnp.asarray(rate), jnp.zeros(nb)])
 
+    def is_possible_state(self, state) -> Array:
+        """Finite, wheelsets within 10 mm beyond the flange clearance, every yaw below 0.05 rad."""
+        nb, n = self.n_bogies, self.n_axles
+        yaws = jnp.concatenate([state[2:3], state[3 + nb:3 + 2 * nb], state[3 + 2 * nb + n:self.n_coordinates]])
+        return within_rails(self, state, (jnp.ones(()), jnp.zeros(())), yaws=yaws)
 
-def energy(model, t, state, args) -> Array:
-    """``Q'^T M Q'/2 + U + sum_j F_j^2 / k_yd`` [J] (conserved without dampers and creep)."""
-    veh = model.vehicle
-    Q, Qd, F, s, _ = _split(model, t, state, args)
-    y, _, _, w_i, phi_i, *_ = _kinematics(model, model.contact_geometry, Q, jnp.zeros_like(Q), s, jnp.zeros(()))
-    return (0.5 * jnp.sum(mass_diagonal(veh) * Qd**2) + potential(model, Q, w_i, phi_i, y)
-            + jnp.sum(F**2) / veh.yaw_damper_stiffness)
-
-
-def initial_state(model, y0_lateral=0.0, yaw=0.0, lateral_velocity=0.0) -> Array:
-    """The whole vehicle displaced as one rigid body: offset ``y0`` [m] (report sign: to the right), yaw [rad]
-    and lateral rate [m/s]; every suspension undeflected. Raises ValueError for a start off the rails."""
-    veh = model.vehicle
-    nb, n = layout(veh)
-    y0, ps, vd = as_array(y0_lateral), as_array(yaw), as_array(lateral_velocity)
-    require(jnp.isfinite(ps) & (jnp.abs(ps) < 0.05), f"initial yaw {ps} rad is impossible (|yaw| < 0.05 rad).")
-    lat = jnp.concatenate([y0[None], jnp.zeros(2), y0 + veh.bogie_positions * ps, jnp.full(nb, ps),
-                           y0 + veh.axle_positions * ps, jnp.full(n, ps)]).at[2].set(ps)
-    shift = y0 + veh.axle_positions * ps
-    require(jnp.all(jnp.isfinite(shift) & (jnp.abs(shift) < model.flange_clearance + 0.010)),
-            f"initial lateral offset {y0} m with yaw {ps} rad is impossible: a wheelset beyond the flange clearance "
-            f"{model.flange_clearance} m + 10 mm (the wheelsets would be off the rails).")
-    nq = n_coordinates(veh)
-    rate = np.zeros(nq)
-    rate[[0] + list(range(3, 3 + nb)) + list(range(3 + 2 * nb, 3 + 2 * nb + n))] = 1.0
-    return jnp.concatenate([lat, vd * jnp.asarray(rate), jnp.zeros(nb)])
-
-
-def is_possible_state(model, state) -> Array:
-    """Finite, wheelsets within 10 mm beyond the flange clearance, every yaw below 0.05 rad."""
-    veh = model.vehicle
-    nb, n = layout(veh)
-    yaws = jnp.concatenate([state[2:3], state[3 + nb:3 + 2 * nb], state[3 + 2 * nb + n:n_coordinates(veh)]])
-    return within_rails(model, state, (jnp.ones(()), jnp.zeros(()))) & jnp.all(jnp.abs(yaws) < 0.05)
-
-
-def check(model) -> None:
-    """Concrete validation of every element (also of a batched model): each rule of BOGIE_FIELDS."""
-    from ..vehicle.bogie import BOGIE_FIELDS
-
-    veh = model.vehicle
-    for name, (unit, _, rule) in BOGIE_FIELDS.items():
-        x = getattr(veh, name)
-        if rule == "+":
-            require(x > 0, f"{name} must be > 0 everywhere [{unit}]", got=x)
-        elif rule == "0+":
-            require(x >= 0, f"{name} must be >= 0 everywhere [{unit}]", got=x)
-    require(veh.rho0_wheel > veh.rho0, "rho0_wheel must exceed rho0 (conformal hollow tread)")
-    require(model.flange_stiffness >= 0, "flange_stiffness must be >= 0 [N/m]", got=model.flange_stiffness)
-
+    def check_vehicle(self) -> None:
+        """Concrete validation of every element (also of a batched model): each rule of BOGIE_FIELDS."""
+        veh = host(self.vehicle)
+        for name, (unit, _, rule) in BOGIE_FIELDS.items():
+            x = getattr(veh, name)
+            if rule == "+":
+                require(x > 0, f"{name} must be > 0 everywhere [{unit}]", got=x)
+            elif rule == "0+":
+                require(x >= 0, f"{name} must be >= 0 everywhere [{unit}]", got=x)
+        require(veh.rho0_wheel > veh.rho0, "rho0_wheel must exceed rho0 (conformal hollow tread)")

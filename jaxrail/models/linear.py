@@ -97,12 +97,18 @@ class LinearSymmetric(eqx.Module):
     Fields: ``m_w, k_w, m_chi, k_chi`` scalars (53,13), (53,18); ``m_chi_i, d_i`` arrays of shape ``(n,)``.
     """
 
+    #: body vertical inertia group (53,13)
     m_w: Array = eqx.field(converter=as_array)
+    #: body vertical damping group (53,18)
     k_w: Array = eqx.field(converter=as_array)
+    #: body pitch inertia group (53,13)
     m_chi: Array = eqx.field(converter=as_array)
+    #: body pitch damping group (53,18)
     k_chi: Array = eqx.field(converter=as_array)
-    m_chi_i: Array = eqx.field(converter=as_array)
-    d_i: Array = eqx.field(converter=as_array)
+    #: spin inertia group of each wheelset (53,13), ``(n,)``
+    m_chi_i: Array = eqx.field(converter=lambda x: jnp.atleast_1d(as_array(x)))
+    #: spin creep damping of each wheelset, ``G kappa_oi rho_i / K``, ``(n,)``
+    d_i: Array = eqx.field(converter=lambda x: jnp.atleast_1d(as_array(x)))
 
     def __check_init__(self):
         for name in ("m_w", "m_chi", "m_chi_i"):

@@ -1,18 +1,10 @@
 """Level L5: the second-order model of de Pater's report, chapters 3-4, equations (45,1a-d), formed by JAX.
 
 One rigid frame on ``n`` rigidly guided wheelsets (the :class:`jaxrail.Vehicle` of :class:`FirstOrderModel`), with
-the forward motion ``s`` and the wheelset spins as coordinates. Nothing of (44,7) or (45,1) is transcribed term
-by term: the Lagrangian ``L = T - U`` is a pure function of the coordinates and their rates, the
-non-conservative forces enter through their power (virtual work), and Lagrange's equations
-``d/dT dL/dq' - dL/dq = Q`` are formed by automatic differentiation::
-
-    M(q) q'' = dL/dq - (d/dq dL/dq') q' + Q(q, q', T),    M = d2T/dq'2
-
-in Kane's form (:mod:`jaxrail.models.second_order_kinematics`): ``T = u . K u / 2`` with the velocity components
-``u = A(q) q'`` (centre-of-mass velocities, wheelset rolls, body and wheelset rotation rates), ``M = A^T K A`` and
-the velocity terms from ``jax.jvp`` of the positions and rotation rates (no second derivative of ``T`` is traced).
-
-Coordinates (report frame, docs/theory.md §0; Table I)::
+the forward motion ``s`` and the wheelset spins as coordinates. The Lagrangian ``L = T - U`` is a pure function of
+the coordinates and their rates, the non-conservative forces enter through their power, and Lagrange's equations
+``M(q) q'' = dL/dq - (d/dq dL/dq') q' + Q`` are formed by automatic differentiation in Kane's form
+(:mod:`jaxrail.models.second_order_kinematics`)::
 
     q = (s, v, phi, psi, w, chi, chi_1..chi_n)   forward motion, frame lateral, roll, yaw, vertical, pitch [m, rad],
                                                  wheelset spin perturbations chi_i [rad] (rolling angle s/r - chi_i)
@@ -20,50 +12,11 @@ Coordinates (report frame, docs/theory.md §0; Table I)::
                                                  s_ref(T) = V0 T + a T^2/2, V(T) = V0 + a T of ``solver_args(V0, a)``;
                                                  with a flexible track the lateral track deflections d_i [m]
 
-so that the centred state (zeros) is an equilibrium at every speed and :func:`jaxrail.linearize` and
-:func:`jaxrail.linear_critical_speed` work unchanged. Wheelset ``i`` follows the frame laterally and in yaw,
-``v_i = v + a_i psi`` (32,7b); its heave ``w_i`` and roll ``phi_i`` follow the contact geometry of the shift
-``y_i = -v_i + d_i - alignment(s + a_i)`` (331; the constraint is solved inside the geometry, and its derivatives
-are taken through it), exactly as in :class:`FirstOrderModel`.
-
-Track and wheel deformations (331,15), (43,14d), (45,1d): the lateral rail and tyre deviations enter the contact
-only through their sums ``e_ij + e*_ij = e_i +- d_i``. The lateral track shift ``d_i`` is modelled (option
-``flexible_track``, on when the vehicle's ``track_lateral_stiffness`` ``c_r`` is finite): a massless spring
-``c_r d_i^2 / 2`` in ``U`` and the equation (45,1d) of a coordinate without inertia, solved inside the vector field
-for ``d_i'`` (:func:`jaxrail.models.second_order_forces.track_rates`). ``d_i`` moves the wheelset's constrained
-heave and roll, but ``d_i'`` does not enter ``T``: the wheelset's roll inertia seen through the rail's motion (2.1 kg
-per wheelset on the example against a creep damping ``2 f22 / V`` of 7e5 N s/m at 30 m/s, a mode of 3.5e5 1/s) is
-the fast mode that the massless deformation leaves out. The energy balance stays exact. The gauge spreading ``e_i``
-is not modelled (rigid gauge: it needs contact geometry as a function of the gauge). A massless track needs creep:
-with ``creep_scale = 0`` use a rigid track.
-
-Terms (equation numbers of the report)
---------------------------------------
-- ``T``: (44,1) body + (44,3) wheelsets from exact rotations (:mod:`jaxrail.models.second_order_kinematics`):
-  body mass and inertia tensor, wheelset mass, roll/yaw inertia ``I_i`` and spin inertia ``I_yi``. It contains
-  the forward kinetic energy ``(G/g + I/r^2) s'^2/2`` of (44,7), the couplings of ``s'`` with pitch and the
-  glissieres (44,4), the wheelset heave and roll inertia, and the gyroscopic terms (option ``gyroscopic``).
-- ``U``: (42,5) gravity to second order plus the suspension springs with their preload and the flange spring;
-  the same function as :meth:`FirstOrderModel.potential_energy` (section 51 keeps (42,5) unchanged). The normal
-  contact forces are constraint forces: through ``w_i(y_i)``, ``phi_i(y_i)`` their lateral resultant (the
-  gravitational stiffness) is in ``dU/dq`` exactly.
-- dampers (46,1) and creep (43,14a-c), with the quasi-static normal forces: :mod:`jaxrail.models.second_order_forces`.
-- drive/brake torques ``M_i`` (41h, (43,14a-c)): the power ``M_i (s'/r - chi_i' + chi')`` (the torque acts between
-  the wheelset and the body): ``Q_s = sum M_i / r``, ``Q_chi_i = -M_i`` (as (54,23a)), ``Q_chi = sum M_i``.
-- traction (41g, (52,10)): with ``traction="hold"`` (default) the speed is held, ``s'' = dV/dT``, by a force
-  ``L`` on ``s`` solved together with the accelerations (a Lagrange multiplier; ``Diagnostics.traction``);
-  otherwise ``traction`` is a prescribed buffer force ``L_1 + L_2`` [N] on ``s`` (a number or ``t -> L``) and the
-  speed is free.
-
-Energy balance (end of 45): ``d(T + U)/dT = power(t, y, args)``, the power of dampers, creep, torques and traction
-(exact identity of Lagrange's equations, since ``T`` is quadratic in ``q'`` and ``L`` has no explicit time);
-:meth:`SecondOrderModel.energy` gives ``T + U`` (absolute, with the forward motion), :meth:`power_terms` the
-separate powers.
+so that the centred state (zeros) is an equilibrium at every speed. ``docs/second_order.md`` gives the energies,
+the forces, the massless track (45,1d), the energy balance and the differences from the first-order model.
 
 Solver: the default explicit Tsit5 of :func:`jaxrail.simulate`; the spin perturbations relax at ``2 f11 r^2 /
 (I_yi s')`` (2230 1/s at 30 m/s on the example, growing as ``1/V``): below ~5 m/s prefer ``diffrax.Kvaerno5()``.
-Measurements and the differences to :class:`FirstOrderModel` at first order (wheelset heave and roll inertia,
-gyroscopic terms, ``I_y`` vs ``I_y*``, actual vs nominal contact arm, integrated spin): docs/second_order.md.
 
 Example:
     >>> model = jr.SecondOrderModel(jr.examples.two_axle())
@@ -72,8 +25,6 @@ Example:
 
 from __future__ import annotations
 
-from typing import Literal
-
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -81,12 +32,12 @@ import jax.numpy as jnp
 from ..contact import AbstractCreepLaw
 from ..core._custom_types import Array, ArrayLike
 from ..core.checks import as_array, require
-from ..geometry.wheelset import AbstractWheelsetGeometry
 from ..vehicle import Vehicle
 from . import wheel_rail as wr
-from .base import AbstractVehicleModel, Diagnostics
-from .first_order import FirstOrderModel
+from .base import Diagnostics, SolverArgs, as_solver_args, require_start, within_rails
+from .frame import frame_deflections
 from .second_order_forces import contact_forces, generalized_forces, slip_velocities, track_rates
+from .wheel_rail_model import AbstractRigidFrameModel
 from .second_order_kinematics import kane_terms, positions, rotation_rates, weighted
 
 __all__ = ["SecondOrderModel"]
@@ -99,13 +50,14 @@ def _value(x, t):
     return as_array(x(t)) if callable(x) else x
 
 
-class SecondOrderModel(AbstractVehicleModel):
+class SecondOrderModel(AbstractRigidFrameModel):
     """The second-order model (45,1) as a diffrax vector field (see the module docstring).
 
     Args:
         vehicle: the :class:`jaxrail.Vehicle` (SI); a finite ``track_lateral_stiffness`` gives a flexible track.
         creep, geometry, track, flange_stiffness, flange_clearance, creep_scale, spin_creep, patch: as
-            :class:`FirstOrderModel` (``creep_scale=0`` removes creep).
+            :class:`FirstOrderModel` (``creep_scale=0`` removes creep; ``flange_clearance`` sets the vehicle's
+            ``half_clearance``).
         traction: ``"hold"`` (default): the speed is held at ``V(T)`` of ``solver_args`` by the traction (52,10);
             or a buffer force ``L_1 + L_2`` [N] (positive forward; a number or a function ``t -> L``): the speed is
             free and ``V0`` is only its initial value.
@@ -123,38 +75,13 @@ class SecondOrderModel(AbstractVehicleModel):
         model.energy(t, y, args), model.power(t, y, args)      # args = model.solver_args(30.0)
     """
 
-    vehicle: Vehicle
-    creep: AbstractCreepLaw | None
-    geometry: AbstractWheelsetGeometry | None
-    track: eqx.Module
-    flange_stiffness: Array
-    clearance: Array | None
-    creep_scale: Array
     buffer_force: object
     torque: object
     hold_speed: bool = eqx.field(static=True)
-    gyroscopic: bool = eqx.field(static=True)
-    spin_creep: bool = eqx.field(static=True)
-    patch: str = eqx.field(static=True)
-    flexible_track: bool = eqx.field(static=True)
 
-    def __init__(self, vehicle: Vehicle, creep: AbstractCreepLaw | None = None, *,
-                 geometry: AbstractWheelsetGeometry | None = None, track=None, traction="hold", torque=0.0,
-                 flange_stiffness: ArrayLike = 2.0e7, flange_clearance: ArrayLike | None = None,
-                 creep_scale: ArrayLike = 1.0, gyroscopic: bool = True, spin_creep: bool = False,
-                 patch: Literal["circular", "hertz"] = "circular", flexible_track: bool | None = None):
-        if not isinstance(vehicle, Vehicle):
-            raise ValueError(f"SecondOrderModel: vehicle must be a jaxrail.Vehicle, got {type(vehicle).__name__}.")
-        if track is None:
-            from ..track import PerfectTrack
-
-            track = PerfectTrack()
-        # the shared options (flexible_track included) are validated by the first-order model that carries the
-        # contact formulas
-        flexible_track = FirstOrderModel(vehicle, creep, geometry=geometry, track=track,
-                                         flange_stiffness=flange_stiffness, flange_clearance=flange_clearance,
-                                         creep_scale=creep_scale, spin_creep=spin_creep, patch=patch,
-                                         flexible_track=flexible_track).flexible_track
+    def __init__(self, vehicle: Vehicle, creep: AbstractCreepLaw | None = None, *, traction="hold", torque=0.0,
+                 gyroscopic: bool = True, **options):
+        super().__init__(vehicle, creep, gyroscopic=gyroscopic, **options)
         if isinstance(traction, str):
             if traction != "hold":
                 raise ValueError(f"SecondOrderModel: traction must be 'hold' or a buffer force [N] (a number or "
@@ -172,48 +99,15 @@ class SecondOrderModel(AbstractVehicleModel):
                 raise ValueError(f"SecondOrderModel: torque must be a number or one value per wheelset ({n}) "
                                  f"[N m], got shape {torque.shape}.")
             torque = jnp.broadcast_to(torque, (n,))
-        self.vehicle = vehicle
-        self.creep = creep
-        self.geometry = geometry
-        self.track = track
-        self.flange_stiffness = as_array(flange_stiffness)
-        self.clearance = None if flange_clearance is None else as_array(flange_clearance)
-        self.creep_scale = as_array(creep_scale)
         self.buffer_force = buffer
         self.torque = torque
         self.hold_speed = isinstance(traction, str)
-        self.gyroscopic = bool(gyroscopic)
-        self.spin_creep = bool(spin_creep)
-        self.patch = patch
-        self.flexible_track = bool(flexible_track)
 
-    # -- derived from the vehicle at evaluation -----------------------------------------------------------------
-    @property
-    def rigid_model(self) -> FirstOrderModel:
-        """The :class:`FirstOrderModel` with the same options (track flexibility included): its potential energy,
-        contact and creep formulas."""
-        return FirstOrderModel(self.vehicle, self.creep, geometry=self.geometry, track=self.track,
-                               flange_stiffness=self.flange_stiffness, flange_clearance=self.clearance,
-                               creep_scale=self.creep_scale, spin_creep=self.spin_creep, patch=self.patch,
-                               flexible_track=self.flexible_track)
-
-    @property
-    def flange_clearance(self) -> Array:
-        return self.vehicle.half_clearance if self.clearance is None else self.clearance
-
-    @property
-    def n_wheelsets(self) -> int:
-        return self.vehicle.n_axles
-
+    # -- layout -------------------------------------------------------------------------------------------------
     @property
     def n_coordinates(self) -> int:
         """Number of Lagrangian coordinates with inertia, ``6 + n`` (the track deflections are massless)."""
         return 6 + self.n_wheelsets
-
-    @property
-    def n_track(self) -> int:
-        """Number of track deflections ``d_i`` in the state: ``n`` with a flexible track, else 0."""
-        return self.n_wheelsets if self.flexible_track else 0
 
     @property
     def state_names(self) -> tuple[str, ...]:
@@ -226,17 +120,13 @@ class SecondOrderModel(AbstractVehicleModel):
         nq = self.n_coordinates
         return (1, 2, 3, nq + 1, nq + 2, nq + 3) + tuple(range(2 * nq, 2 * nq + self.n_track))
 
-    @property
-    def max_step(self) -> float:
-        return self.rigid_model.max_step
-
     # -- coordinates ------------------------------------------------------------------------------------------
     def coordinates(self, t, y, args):
         """Absolute ``(q, q')`` from the state: ``s = s_rel + V0 T + a T^2/2``, ``s' = s_rel' + V0 + a T``."""
-        V0, acc = args[0], args[1]
+        args = as_solver_args(args)
         nq = self.n_coordinates
-        q = y[:nq].at[0].add(V0 * t + 0.5 * acc * t**2)
-        qd = y[nq:2 * nq].at[0].add(V0 + acc * t)
+        q = y[:nq].at[0].add(args.distance_at(t))
+        qd = y[nq:2 * nq].at[0].add(args.speed_at(t))
         return q, qd
 
     def track_deflections(self, y) -> Array:
@@ -270,7 +160,7 @@ class SecondOrderModel(AbstractVehicleModel):
         are exact too; the geometry is evaluated once per evaluation, not once per derivative.
         """
         y = self.shifts(q, d)
-        return (y,) + jax.vmap(self.rigid_model.contact_geometry.constraint_jet)(y)
+        return (y,) + jax.vmap(self.contact_geometry.constraint_jet)(y)
 
     def constraint(self, q, jet, d=None):
         """Contact constraint (331): ``(w_i, phi_i, y_i, geometry (n, 8))`` of ``q`` (and ``d``), with the axle rise
@@ -296,12 +186,12 @@ class SecondOrderModel(AbstractVehicleModel):
         ``(w_i, phi_i, y_i)``."""
         q, d = self._split(x)
         w_i, phi_i, y, _ = self.constraint(q, jet, d)
-        return positions(self.vehicle, q, w_i, phi_i), (w_i, phi_i, y)
+        return positions(self.contact_vehicle, q, w_i, phi_i), (w_i, phi_i, y)
 
     def _omega(self, x, rate, jet):
         """The rotation rates of ``T`` at ``x = (q, d)`` for the coordinate rates ``rate`` (linear in ``rate``)."""
         q, d = self._split(x)
-        return rotation_rates(self.vehicle, q, rate, self.constraint(q, jet, d)[1], self.gyroscopic)
+        return rotation_rates(self.contact_vehicle, q, rate, self.constraint(q, jet, d)[1], self.gyroscopic)
 
     def _x(self, q, d):
         return jnp.concatenate([q, d]) if self.flexible_track else q
@@ -313,7 +203,7 @@ class SecondOrderModel(AbstractVehicleModel):
     def _T(self, x, qd, jet):
         u = jnp.concatenate([jax.jvp(lambda xx: self._positions(xx, jet)[0], (x,), (self._xq(qd),))[1],
                              self._omega(x, qd, jet)])
-        return 0.5 * jnp.dot(u, weighted(self.vehicle, u))
+        return 0.5 * jnp.dot(u, weighted(self.contact_vehicle, u))
 
     def kinetic_energy(self, q, qd, jet=None, d=None) -> Array:
         """``T(q, q')`` [J] (44,6): body and wheelsets, with the forward motion and the spins. With a flexible track,
@@ -329,7 +219,7 @@ class SecondOrderModel(AbstractVehicleModel):
         d = jnp.zeros(self.n_wheelsets) if d is None else d
         jet = self.contact_jet(q, d) if jet is None else jet
         w_i, phi_i, y, _ = self.constraint(q, jet, d)
-        return self.rigid_model._U(self._q5(q), w_i, phi_i, y, d)
+        return self.frame_potential(self._q5(q), w_i, phi_i, y, d)
 
     def energy(self, t, y, args) -> Array:
         """Mechanical energy ``T + U`` [J] (absolute: it includes the forward kinetic energy)."""
@@ -344,14 +234,14 @@ class SecondOrderModel(AbstractVehicleModel):
         per entry of ``x``), in one vmapped pass: the position rates ``dp/dT`` (:func:`positions`), the constrained
         rates ``(w_i', phi_i', y_i')``, the spring deflection rates and the slip velocities. A value at the rates
         ``x'`` is ``x' @ map``."""
-        rigid, geo = self.rigid_model, jet[1]
+        veh, geo = self.contact_vehicle, jet[1]
         q, _ = self._split(x)
 
         def at(rate):
             p_d, (wd_i, phid_i, yd) = jax.jvp(lambda xx: self._positions(xx, jet), (x,), (rate,))[1]
-            ed = rigid._deflections_from(self._q5(rate), wd_i, phid_i)  # linear: the deflection rates
+            ed = frame_deflections(veh, self._q5(rate), wd_i, phid_i)  # linear: the deflection rates
             qd, dd = self._split(rate)
-            return p_d, wd_i, phid_i, yd, ed, slip_velocities(self.vehicle, q, qd, dd, wd_i, phid_i, geo)
+            return p_d, wd_i, phid_i, yd, ed, slip_velocities(veh, q, qd, dd, wd_i, phid_i, geo)
 
         return jax.vmap(at)(jnp.eye(x.shape[0], dtype=x.dtype))
 
@@ -359,7 +249,7 @@ class SecondOrderModel(AbstractVehicleModel):
         """``M`` and the velocity terms ``h`` of ``d/dT dT/dq' - dT/dq = M q'' + h`` at ``x = (q, d)`` moving at
         ``x' = (q', d')`` (:func:`~jaxrail.models.second_order_kinematics.kane_terms`); ``A_p`` the position rates
         of :meth:`_rate_maps`."""
-        return kane_terms(self.vehicle, lambda xx: self._positions(xx, jet)[0],
+        return kane_terms(self.contact_vehicle, lambda xx: self._positions(xx, jet)[0],
                           lambda xx, rate: self._omega(xx, rate, jet), x, xd, self._xq(xd[:self.n_coordinates]),
                           A_p[:self.n_coordinates], self.flexible_track)
 
@@ -382,9 +272,8 @@ class SecondOrderModel(AbstractVehicleModel):
         deflections obey ``dT/dd - dU/dd + Q_d = 0`` ((45,1d) with ``e_ij + e*_ij = +- d_i``), an equation for
         ``d'`` (in ``Q_d``, through the creep and damper forces) solved by Newton's method before ``q''``.
         """
-        veh = self.vehicle
+        veh = self.contact_vehicle
         n, r0, nq = self.n_wheelsets, veh.rolling_radius, self.n_coordinates
-        rigid = self.rigid_model
         d = jnp.zeros(n, dtype=q.dtype) if d is None else d
         x = self._x(q, d)
         nx = x.shape[0]
@@ -392,7 +281,7 @@ class SecondOrderModel(AbstractVehicleModel):
         w_i, phi_i, y, geo = self.constraint(q, jet, d)
         P_d, Wd, Phid, Yd, Ed, (Sx, Sy) = self._rate_maps(x, jet)
         # potential energy, chained through w_i(x), phi_i(x), y_i(x); the track springs directly on d
-        Uq, Uw, Uphi, Uy, Ud = jax.grad(rigid._U, argnums=(0, 1, 2, 3, 4))(self._q5(q), w_i, phi_i, y, d)
+        Uq, Uw, Uphi, Uy, Ud = jax.grad(self.frame_potential, argnums=(0, 1, 2, 3, 4))(self._q5(q), w_i, phi_i, y, d)
         dU_dx = jnp.zeros(nx).at[1:6].set(Uq) + Wd @ Uw + Phid @ Uphi + Yd @ Uy
         if self.flexible_track:
             dU_dx = dU_dx.at[nq:].add(Ud)
@@ -423,8 +312,7 @@ class SecondOrderModel(AbstractVehicleModel):
         Q_drive = jnp.zeros(nq).at[0].set(jnp.sum(Mt) / r0 + L).at[5].set(jnp.sum(Mt)).at[6:].set(-Mt)
         Q_damp = -jnp.einsum("kij,ij->k", Ed, fd)
         powers = dict(dampers=Q_damp @ xd, creep=-jnp.sum(Tx * u_x + Ty * u_y), drive=Q_drive @ qd)
-        wheel = dict(N=N, Tx=Tx, Ty=Ty, gam=wr.wheel_contacts(geo)[0], nu_x=u_x / qd[0], nu_y=u_y / qd[0], y=jet[0],
-                     L=L)
+        wheel = wr.ContactForces(contact=wr.wheel_contacts(geo), N=N, Tx=Tx, Ty=Ty, nu_x=u_x / qd[0], nu_y=u_y / qd[0])
         F = -h - dU_dx[:nq] + Q_nc[:nq] + Q_drive
         if self.hold_speed:  # s'' prescribed; the traction L is the multiplier of the s equation
             e0 = jnp.zeros_like(F).at[0].set(1.0)
@@ -436,22 +324,23 @@ class SecondOrderModel(AbstractVehicleModel):
             powers = dict(powers, traction=jnp.zeros(()))
         return qdd, L, powers, wheel, dd
 
-    def solver_args(self, speed, acceleration=0.0):
-        """``(V0, dV/dT, C)``: the reference motion and Kalker's coefficients ``C`` (3,) of the creep patch, computed
-        once per solve rather than at every evaluation (``(V0, dV/dT)`` alone also works)."""
-        coefficients = wr.creep_coefficients(self.vehicle, self.patch)
-        return as_array(speed), as_array(acceleration), coefficients
+    def solver_args(self, speed, acceleration=0.0) -> SolverArgs:
+        """The :class:`SolverArgs`: the reference motion and Kalker's coefficients of the creep patch, computed once
+        per solve rather than at every evaluation (a pair ``(V0, dV/dT)`` also works)."""
+        return super().solver_args(speed, acceleration)
 
     def _at(self, t, y, args):
+        args = as_solver_args(args)
         q, qd = self.coordinates(t, y, args)
-        return q, qd, self.accelerations(t, q, qd, args[1], args[2] if len(args) > 2 else None,
+        return q, qd, self.accelerations(t, q, qd, args.acceleration, args.creep_coefficients,
                                          self.track_deflections(y))
 
     def vector_field(self, t, y, args):
         """``dy/dT`` (the state is described in the module docstring); ``args`` from :meth:`solver_args`:
         ``(V0, dV/dT)`` [m/s, m/s^2], optionally with the creep coefficients."""
+        args = as_solver_args(args)
         q, qd, (qdd, *_, dd) = self._at(t, y, args)
-        return jnp.concatenate([qd.at[0].add(-(args[0] + args[1] * t)), qdd.at[0].add(-args[1]), dd])
+        return jnp.concatenate([qd.at[0].add(-args.speed_at(t)), qdd.at[0].add(-args.acceleration), dd])
 
     __call__ = vector_field
 
@@ -465,14 +354,10 @@ class SecondOrderModel(AbstractVehicleModel):
 
     def diagnostics(self, t, y, args) -> Diagnostics:
         """Wheel forces, ``Y/Q``, creepages, the traction ``L`` and the body's lateral acceleration at one state."""
-        _, _, (qdd, L, _, wh, _) = self._at(t, y, args)
+        q, _, (qdd, L, _, wheel, _) = self._at(t, y, args)
         veh = self.vehicle
-        Y, Qv = wr.rail_forces(wh["N"], wh["Ty"], wh["gam"])
-        YQ = jnp.maximum(Y[:, 0] / Qv[:, 0], -Y[:, 1] / Qv[:, 1])
         acc = qdd[1] + veh.cg_height * qdd[2] + veh.body_cg_offset * qdd[3]
-        return Diagnostics(y=wh["y"], YQ=YQ, lateral_acceleration=acc, traction=L, N=wh["N"], Tx=wh["Tx"],
-                           Ty=wh["Ty"], Y=Y, Q=Qv, H=-jnp.sum(Y, axis=-1), creepage_x=wh["nu_x"],
-                           creepage_y=wh["nu_y"])
+        return wr.rail_diagnostics(wheel, self.shifts(q, self.track_deflections(y)), acc, solved_traction=L)
 
     def forward_speed(self, t, y, args) -> Array:
         """``s'`` [m/s]: the held ``V0 + a T`` with ``traction="hold"``, else the free speed of the motion."""
@@ -489,17 +374,19 @@ class SecondOrderModel(AbstractVehicleModel):
         Raises ValueError (concrete inputs) for an offset beyond the flange clearance + 10 mm or a yaw above
         0.05 rad.
         """
-        x = self.rigid_model.initial_state(y0_lateral, yaw, lateral_velocity)
+        y0, ps = as_array(y0_lateral), as_array(yaw)
+        require_start(y0, ps, self.flange_clearance)
         nq = self.n_coordinates
-        return jnp.zeros(2 * nq + self.n_track).at[1].set(x[0]).at[3].set(x[2]).at[nq + 1].set(x[5])
+        return (jnp.zeros(2 * nq + self.n_track).at[1].set(y0).at[3].set(ps)
+                .at[nq + 1].set(as_array(lateral_velocity)))
 
     def is_possible_state(self, y) -> Array:
         """Finite, wheelsets within 10 mm beyond the flange clearance, frame yaw below 0.05 rad."""
-        return super().is_possible_state(y) & (jnp.abs(y[3]) < 0.05)
+        return within_rails(self, y, (jnp.ones(()), jnp.zeros(())), yaws=y[3])
 
-    def check(self) -> None:
+    def check_vehicle(self) -> None:
         """Raise ``ValueError`` for physically impossible parameters (those of :meth:`FirstOrderModel.check`)."""
-        self.rigid_model.check()
+        super().check_vehicle()
         if not callable(self.torque):
             require(jnp.all(jnp.isfinite(self.torque)), "SecondOrderModel: torque must be finite [N m]",
                     got=self.torque)

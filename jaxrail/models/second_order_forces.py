@@ -28,6 +28,7 @@ import jax.numpy as jnp
 from ..core._custom_types import Array
 from ..vehicle import GRAVITY
 from . import wheel_rail as wr
+from .frame import frame_deflections
 
 __all__ = ["slip_velocities", "contact_forces", "generalized_forces", "track_rates"]
 
@@ -38,12 +39,13 @@ def slip_velocities(vehicle, q: Array, qd: Array, dd: Array, wd_i: Array, phid_i
     deflection rates): the creepages are ``u / s'``."""
     a, r0 = vehicle.axle_positions, vehicle.rolling_radius
     n = a.shape[0]
-    gam, rad, arm = wr.wheel_contacts(geo)
+    contact = wr.wheel_contacts(geo)
+    rad = contact.radius
     sd, psid = qd[0], qd[3]
     # (46,13) at unit speed with the yaw term s' psi: the slip velocity itself; d' moves the rail under the wheel
-    _, u_y = wr.creepages(qd[1] + a * psid, jnp.full(n, psid), jnp.full(n, sd * q[3]), dd, rad, arm, gam,
-                          phid_i, wd_i, vehicle.contact_half_distance, r0, jnp.ones(()))
-    u_x = sd * (1.0 - rad / r0) - wr.SIGN * arm * psid + rad * qd[6:, None]
+    _, u_y = wr.creepages(qd[1] + a * psid, jnp.full(n, psid), jnp.full(n, sd * q[3]), dd, contact, phid_i, wd_i,
+                          vehicle.contact_half_distance, r0, jnp.ones(()))
+    u_x = sd * (1.0 - rad / r0) - wr.SIGN * contact.arm * psid + rad * qd[6:, None]
     return u_x, u_y
 
 
@@ -57,13 +59,13 @@ def contact_forces(model, q: Array, qd: Array, w_i: Array, phi_i: Array, geo: Ar
     Returns ``forces(x') -> (fd, Tx, Ty, N, u_x, u_y, ed)``: the damper forces per spring [N], the creep forces
     [N] and normal forces [N] per wheel, the slip velocities [m/s] and the deflection rates [m/s] (each (n, 2)).
     """
-    veh, rigid, g = model.vehicle, model.rigid_model, GRAVITY
+    veh, g = model.contact_vehicle, GRAVITY
     Ed, Sx, Sy = maps
     nx, n, r0 = Ed.shape[0], model.n_wheelsets, veh.rolling_radius
-    gam, rad, arm = wr.wheel_contacts(geo)
-    law, patch_at = rigid.creep_law, wr.creep_patch(veh, model.patch, coefficients)
-    spin = (-wr.SIGN * jnp.sin(gam) / rad) if model.spin_creep else jnp.zeros_like(gam)
-    e = rigid._deflections_from(q[1:6], w_i, phi_i)
+    contact = wr.wheel_contacts(geo)
+    creep = model.creep_forces(coefficients)
+    spin = wr.geometric_spin(contact, model.spin_creep)
+    e = frame_deflections(veh, q[1:6], w_i, phi_i)
     pre = 2 * veh.wheel_loads - g * veh.wheelset_mass  # spring preload per axle [N]
     Mgyro = veh.wheelset_spin_inertia * qd[0] / r0 * qd[3] if model.gyroscopic else jnp.zeros(())
 
@@ -76,15 +78,9 @@ def contact_forces(model, q: Array, qd: Array, w_i: Array, phi_i: Array, geo: Ar
         # the spin's roll moment on the wheelset, -I_yi (s'/r) psi' (45,1c)
         Mx = veh.suspension_half_track * (F_spring[:, 0] - F_spring[:, 1]) - Mgyro
         nu_x, nu_y = u_x / qd[0], u_y / qd[0]
-
-        def creep(nx, ny, sp, N):
-            tx, ty = law.forces(nx, ny, sp, patch_at(N), N)
-            return model.creep_scale * tx, model.creep_scale * ty
-
         # the spin is a coordinate: the longitudinal creepage is the slip's own, no free-rolling step
-        _, Tx, Ty, N, _, _ = wr.loaded_creep_forces(creep, nu_x, nu_y, spin, load, Mx, gam, rad, arm,
-                                                    free_rolling_axles=False)
-        return fd, Tx, Ty, N, u_x, u_y, ed
+        c = wr.loaded_creep_forces(creep, nu_x, nu_y, spin, load, Mx, contact, free_rolling_axles=False)
+        return fd, c.Tx, c.Ty, c.N, u_x, u_y, ed
 
     return forces
 

@@ -36,8 +36,7 @@ Limit (tested): as the primary stiffnesses grow, ``u`` and ``beta`` vanish and t
 and hunting frequency converge to those of :class:`FirstOrderModel` on ``vehicle.frame``.
 
 Bogie vehicles: a :class:`jaxrail.BogieVehicle` (body, bogie frames, secondary suspension, yaw dampers) is
-modelled by the equations of :mod:`jaxrail.models.bogie` (``docs/suspensions.md``); :class:`SuspendedModel`
-chooses them by the vehicle's type, so every analysis takes either vehicle through the same model class.
+modelled by :class:`jaxrail.BogieModel` (``docs/suspensions.md``); ``SuspendedModel(bogie_vehicle)`` returns one.
 
 Validity (one frame): one rigid frame (no bogies, secondary suspension or yaw dampers), a rigid track
 (``track_lateral_stiffness = inf``), no gyroscopic or spin terms; the approximations of the first-order model
@@ -47,47 +46,52 @@ springs act at the wheelset centre in the plane of the axle centres.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import ClassVar
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 
-from ..contact import AbstractCreepLaw
 from ..core._custom_types import Array, ArrayLike
-from ..core.checks import as_array, is_concrete, require
-from ..geometry.wheelset import AbstractWheelsetGeometry, CircularGeometry
-from ..contact import Chartet
+from ..core.checks import as_array, host, is_concrete, require
+from ..geometry.wheelset import CircularGeometry
 from ..vehicle import GRAVITY, SuspendedVehicle
 from ..vehicle.bogie import BogieVehicle
-from . import bogie as _bogie
 from . import wheel_rail as wr
-from .base import AbstractVehicleModel, Diagnostics
-from .first_order import FirstOrderModel, frame_deflections, frame_potential
+from .base import Diagnostics, SolverArgs, as_solver_args, require_start, within_rails
+from .bogie import BogieModel
+from .frame import (check_frame, constrained_gradient, flange_force, frame_deflections, frame_mass_matrix,
+                    frame_potential)
+from .wheel_rail_model import AbstractWheelRailModel
 
 __all__ = ["SuspendedModel"]
 
 _FRAME = ("v", "phi", "psi", "w", "chi")
 
 
-class SuspendedModel(AbstractVehicleModel):
+class _ByVehicle(type(AbstractWheelRailModel)):
+    """``SuspendedModel(bogie_vehicle, ...)`` builds the :class:`jaxrail.BogieModel` of that vehicle."""
+
+    def __call__(cls, vehicle=None, *args, **kwargs):
+        if cls is SuspendedModel and isinstance(vehicle, BogieVehicle):
+            return BogieModel(vehicle, *args, **kwargs)
+        return super().__call__(vehicle, *args, **kwargs)
+
+
+class SuspendedModel(AbstractWheelRailModel, metaclass=_ByVehicle):
     """The nonlinear model of a frame on elastically guided wheelsets (see the module docstring), on the contract.
 
-    Two topologies, chosen by the vehicle's type (a static choice, so one model class serves both):
-
-    - a :class:`jaxrail.SuspendedVehicle`: one rigid frame on elastically guided wheelsets (the module docstring);
-    - a :class:`jaxrail.BogieVehicle`: a body on bogie frames on elastically guided wheelsets, with secondary
-      suspension and yaw dampers (the equations of :mod:`jaxrail.models.bogie` and ``docs/suspensions.md``).
-
     Args:
-        vehicle: a :class:`jaxrail.SuspendedVehicle` or :class:`jaxrail.BogieVehicle` (SI); every field is an
-            array leaf (sweepable, e.g. ``jr.set_param(model, "vehicle.yaw_damper_rate", 3e5)``).
+        vehicle: a :class:`jaxrail.SuspendedVehicle` (SI); every field is an array leaf (sweepable, e.g.
+            ``jr.set_param(model, "vehicle.primary_longitudinal_stiffness", 3e6)``). A
+            :class:`jaxrail.BogieVehicle` gives its :class:`jaxrail.BogieModel` instead.
         creep: a creep law; default (``None``) ``Chartet(mu=vehicle.frame.friction)``, as :class:`FirstOrderModel`.
         geometry: an :class:`jaxrail.geometry.AbstractWheelsetGeometry`; default the circular profiles of
             ``vehicle.frame``.
         track: a track input (:mod:`jaxrail.track`), default the perfect track.
         flange_stiffness: deadband flange spring ``k_f`` [N/m] (default 2e7; 0 switches it off).
-        flange_clearance: its clearance [m] (default ``None``: ``vehicle.frame.half_clearance``).
+        flange_clearance: its clearance [m]: sets ``vehicle.frame.half_clearance`` (default ``None``: the
+            vehicle's).
         creep_scale: factor on all creep forces (1; 0 removes creep, e.g. for the energy check).
         patch: ``"circular"`` (default) or ``"hertz"``: the creep patch of :class:`FirstOrderModel`.
 
@@ -97,140 +101,54 @@ class SuspendedModel(AbstractVehicleModel):
     Example:
         >>> model = jr.SuspendedModel(jr.examples.two_axle_elastic())
         >>> jr.linear_critical_speed(model, 5.0, 150.0)    # m/s
-        >>> coach = jr.SuspendedModel(jr.examples.bogie_coach())
     """
 
-    vehicle: SuspendedVehicle | BogieVehicle
-    creep: AbstractCreepLaw | None
-    geometry: AbstractWheelsetGeometry | None
-    track: eqx.Module
-    flange_stiffness: Array
-    clearance: Array | None
-    creep_scale: Array
-    patch: str = eqx.field(static=True)
+    vehicle: SuspendedVehicle
 
-    def __init__(self, vehicle: SuspendedVehicle, creep: AbstractCreepLaw | None = None, *,
-                 geometry: AbstractWheelsetGeometry | None = None, track=None,
-                 flange_stiffness: ArrayLike = 2.0e7, flange_clearance: ArrayLike | None = None,
-                 creep_scale: ArrayLike = 1.0, patch: Literal["circular", "hertz"] = "circular"):
-        if isinstance(vehicle, BogieVehicle):
-            _check_options(vehicle, creep, geometry, track, flange_stiffness, flange_clearance, creep_scale, patch)
-            if track is None:
-                from ..track import PerfectTrack
+    vehicle_class: ClassVar[type] = SuspendedVehicle
+    vehicle_hint: ClassVar[str] = (" or jaxrail.BogieVehicle (for a Vehicle with rigidly guided axles use "
+                                   "jr.FirstOrderModel)")
 
-                track = PerfectTrack()
-        else:
-            if not isinstance(vehicle, SuspendedVehicle):
-                raise ValueError("SuspendedModel: vehicle must be a jaxrail.SuspendedVehicle or jaxrail.BogieVehicle "
-                                 "(for a Vehicle with rigidly guided axles use jr.FirstOrderModel), got "
-                                 f"{type(vehicle).__name__}.")
-            cr = vehicle.frame.track_lateral_stiffness
-            if is_concrete(cr) and not bool(jnp.all(jnp.isinf(cr))):
-                raise ValueError("SuspendedModel: the track must be rigid (vehicle.frame.track_lateral_stiffness = "
-                                 "inf); a flexible track is modelled by jr.FirstOrderModel only.")
-            if track is None:
-                from ..track import PerfectTrack
+    def __check_init__(self):
+        frame = self.vehicle.frame
+        if is_concrete(frame.track_lateral_stiffness) and not bool(jnp.all(jnp.isinf(frame.track_lateral_stiffness))):
+            raise ValueError("SuspendedModel: the track must be rigid (vehicle.frame.track_lateral_stiffness = "
+                             "inf); a flexible track is modelled by jr.FirstOrderModel only.")
+        if self.geometry is None and is_concrete(frame):
+            CircularGeometry.from_vehicle(frame)  # raises for treads it cannot describe (a cone)
 
-                track = PerfectTrack()
-            if geometry is None and is_concrete(vehicle.frame):
-                CircularGeometry.from_vehicle(vehicle.frame)  # raises for treads it cannot describe (a cone)
-            # the options are validated by the first-order model that carries the frame's formulas
-            FirstOrderModel(vehicle.frame, creep, geometry=geometry, track=track, flange_stiffness=flange_stiffness,
-                            flange_clearance=flange_clearance, creep_scale=creep_scale, patch=patch,
-                            flexible_track=False)
-        self.vehicle = vehicle
-        self.creep = creep
-        self.geometry = geometry
-        self.track = track
-        self.flange_stiffness = as_array(flange_stiffness)
-        self.clearance = None if flange_clearance is None else as_array(flange_clearance)
-        self.creep_scale = as_array(creep_scale)
-        self.patch = patch
-
-    # -- derived from the vehicle at evaluation -----------------------------------------------------------------
-    @property
-    def is_bogie(self) -> bool:
-        """Whether the vehicle is a :class:`jaxrail.BogieVehicle` (static: the topology of the equations)."""
-        return isinstance(self.vehicle, BogieVehicle)
-
-    @property
-    def contact_vehicle(self):
-        """The description that carries the contact data: ``vehicle.frame``, or the bogie vehicle itself."""
-        return self.vehicle if self.is_bogie else self.vehicle.frame
-
-    @property
-    def creep_law(self) -> AbstractCreepLaw:
-        """``creep``, or Chartet's law (46,19) with the vehicle's friction."""
-        return Chartet(mu=self.contact_vehicle.friction) if self.creep is None else self.creep
-
-    @property
-    def contact_geometry(self) -> AbstractWheelsetGeometry:
-        """``geometry``, or the circular profiles of the vehicle's contact data."""
-        return CircularGeometry.from_vehicle(self.contact_vehicle) if self.geometry is None else self.geometry
-
-    @property
-    def rigid_model(self) -> FirstOrderModel:
-        """The :class:`FirstOrderModel` of ``vehicle.frame`` with the same options: the rigidly guided limit (a
-        :class:`jaxrail.SuspendedVehicle` only)."""
-        if self.is_bogie:
-            raise ValueError("SuspendedModel.rigid_model: a bogie vehicle has no single rigid frame.")
-        return FirstOrderModel(self.vehicle.frame, self.creep, geometry=self.geometry, track=self.track,
-                               flange_stiffness=self.flange_stiffness, flange_clearance=self.clearance,
-                               creep_scale=self.creep_scale, patch=self.patch, flexible_track=False)
-
-    @property
-    def flange_clearance(self) -> Array:
-        return self.contact_vehicle.half_clearance if self.clearance is None else self.clearance
+    @staticmethod
+    def contact_data(vehicle):
+        return vehicle.frame
 
     # -- the contract's layout ----------------------------------------------------------------------------------
     @property
-    def n_axles(self) -> int:
-        return self.vehicle.n_axles
-
-    @property
-    def n_wheelsets(self) -> int:
-        return self.vehicle.n_axles
-
-    @property
     def n_coordinates(self) -> int:
-        """Number of generalized coordinates ``5 + 2 n`` (bogie vehicle: ``3 + 2 n_bogies + 2 n``)."""
-        return _bogie.n_coordinates(self.vehicle) if self.is_bogie else 5 + 2 * self.n_axles
+        """Number of generalized coordinates ``5 + 2 n``."""
+        return 5 + 2 * self.n_axles
 
     @property
     def state_names(self) -> tuple[str, ...]:
-        if self.is_bogie:
-            return _bogie.state_names(self.vehicle)
         n = self.n_axles
         names = _FRAME + tuple(f"u_{i}" for i in range(n)) + tuple(f"beta_{i}" for i in range(n))
         return names + tuple(f"{x}_dot" for x in names)
 
     @property
     def lateral_indices(self) -> tuple[int, ...]:
-        """Frame lateral, roll, yaw and every wheelset's ``u_i``, ``beta_i``, with their rates (bogie vehicle: the
-        whole state, which is lateral)."""
-        if self.is_bogie:
-            return tuple(range(self.n_state))
+        """Frame lateral, roll, yaw and every wheelset's ``u_i``, ``beta_i``, with their rates."""
         nq = self.n_coordinates
         pos = (0, 1, 2) + tuple(range(5, nq))
         return pos + tuple(nq + i for i in pos)
 
-    @property
-    def max_step(self) -> float:
-        from ..track import PerfectTrack
-
-        return float("inf") if isinstance(self.track, PerfectTrack) else 0.01
-
     def mass_matrix(self) -> Array:
-        """The ``(5 + 2n)``-square mass matrix of ``Q`` (module docstring) [kg, kg m, kg m^2]; diagonal for a bogie
-        vehicle."""
-        if self.is_bogie:
-            return jnp.diag(_bogie.mass_diagonal(self.vehicle))
-        frame = self.vehicle.frame
+        """The ``(5 + 2n)``-square mass matrix of ``Q`` (module docstring) [kg, kg m, kg m^2]: the frame's (44,5),
+        (52,6), (52,8) with its wheelsets at ``u = beta = 0``, plus their relative terms."""
+        frame = self.contact_vehicle
         n = self.n_axles
         m, Iz, a = frame.wheelset_mass, frame.wheelset_yaw_inertia, frame.axle_positions
         iu = jnp.arange(5, 5 + n)
         ib = jnp.arange(5 + n, 5 + 2 * n)
-        M = jnp.zeros((self.n_coordinates, self.n_coordinates)).at[:5, :5].set(self.rigid_model.mass_matrix())
+        M = jnp.zeros((self.n_coordinates, self.n_coordinates)).at[:5, :5].set(frame_mass_matrix(frame))
         M = M.at[0, iu].set(m).at[iu, 0].set(m).at[2, iu].set(m * a).at[iu, 2].set(m * a).at[iu, iu].set(m)
         return M.at[2, ib].set(Iz).at[ib, 2].set(Iz).at[ib, ib].set(Iz)
 
@@ -238,31 +156,27 @@ class SuspendedModel(AbstractVehicleModel):
         """``M^-1``, computed once per solve and passed to :meth:`vector_field` through ``args``."""
         return jnp.linalg.inv(self.mass_matrix())
 
-    def solver_args(self, speed, acceleration=0.0):
-        """``(V0, dV/dT, M^-1)`` (bogie vehicle: ``(V0, dV/dT)``, its mass matrix is diagonal)."""
-        if self.is_bogie:
-            return as_array(speed), as_array(acceleration)
-        return as_array(speed), as_array(acceleration), self.inverse_mass_matrix()
+    def solver_args(self, speed, acceleration=0.0) -> SolverArgs:
+        """The :class:`SolverArgs` with the inverse mass matrix and Kalker's coefficients of the creep patch."""
+        return SolverArgs(as_array(speed), as_array(acceleration), self.inverse_mass_matrix(),
+                          wr.creep_coefficients(self.contact_vehicle, self.patch))
 
     # -- kinematics ---------------------------------------------------------------------------------------------
     def _split(self, t, state, args):
-        V0, acc = args[0], args[1]
+        args = as_solver_args(args)
         nq = self.n_coordinates
-        return state[:nq], state[nq:2 * nq], V0 * t + 0.5 * acc * t**2, V0 + acc * t
+        return state[:nq], state[nq:2 * nq], args.distance_at(t), args.speed_at(t)
 
     def lateral_shifts(self, t, state, args) -> Array:
-        if self.is_bogie:
-            return _bogie.lateral_shifts(self, t, state, args)
         Q, _, s, _ = self._split(t, state, args)
         a = self.vehicle.frame.axle_positions
         al = self.track(s + a)[0]
         return -(Q[0] + a * Q[2] + Q[5:5 + self.n_axles]) - al
 
-    def _axles(self, geometry, Q, Qd, s, V):
-        """Per wheelset: shift ``y_i``, geometry and its height and roll slopes, ``w_i``, ``phi_i`` and their rates
-        (:func:`jaxrail.models.wheel_rail.axle_kinematics`)."""
+    def _axles(self, Q, Qd, s, V) -> wr.AxleKinematics:
+        """The :class:`~jaxrail.models.wheel_rail.AxleKinematics` of the wheelsets at ``v_i = v + a_i psi + u_i``."""
         a, n = self.vehicle.frame.axle_positions, self.n_axles
-        return wr.axle_kinematics(geometry, self.track, s, a, Q[0] + a * Q[2] + Q[5:5 + n],
+        return wr.axle_kinematics(self.contact_geometry, self.track, s, a, Q[0] + a * Q[2] + Q[5:5 + n],
                                   Qd[0] + a * Qd[2] + Qd[5:5 + n], V)
 
     def _primary_potential(self, Q):
@@ -271,87 +185,68 @@ class SuspendedModel(AbstractVehicleModel):
         return jnp.sum(sv.primary_lateral_stiffness * u**2
                        + sv.primary_longitudinal_stiffness * sv.primary_half_spacing**2 * beta**2)
 
+    def _frame_potential(self, q, w_i, phi_i, y):
+        return frame_potential(self.contact_vehicle, q, w_i, phi_i, y, self.flange_stiffness, self.flange_clearance)
+
     def potential_energy(self, Q, s=0.0) -> Array:
         """Potential energy ``U`` [J]: the first-order model's (springs, gravity, contact, flange) plus the primary
         springs."""
-        y, _, _, w_i, phi_i, *_ = self._axles(self.contact_geometry, Q, jnp.zeros_like(Q), as_array(s),
-                                              jnp.zeros(()))
-        return self._frame_potential(Q[:5], w_i, phi_i, y) + self._primary_potential(Q)
-
-    def _frame_potential(self, q, w_i, phi_i, y):
-        return frame_potential(self.vehicle.frame, q, w_i, phi_i, y, self.flange_stiffness, self.flange_clearance)
+        k = self._axles(Q, jnp.zeros_like(Q), as_array(s), jnp.zeros(()))
+        return self._frame_potential(Q[:5], k.heave, k.roll, k.y) + self._primary_potential(Q)
 
     # -- forces -------------------------------------------------------------------------------------------------
-    def forces(self, t, state, speed):
-        """Generalized forces ``(5 + 2n,)`` and the :class:`Diagnostics` at ``(t, state)``; ``speed = (V0, dV/dT)``.
-
-        Bogie vehicle: ``(M^-1 Q_gen, dF/dT, Diagnostics)`` of :func:`jaxrail.models.bogie.forces`."""
-        if self.is_bogie:
-            return _bogie.forces(self, t, state, speed)
-        sv, frame, g = self.vehicle, self.vehicle.frame, GRAVITY
-        law, geometry = self.creep_law, self.contact_geometry
+    def forces(self, t, state, speed, coefficients=None):
+        """Generalized forces ``(5 + 2n,)`` and the :class:`Diagnostics` at ``(t, state)``; ``speed`` a
+        :class:`SolverArgs` or ``(V0, dV/dT)``; ``coefficients`` Kalker's coefficients of the creep patch (3,)
+        when precomputed."""
+        sv, frame, g = self.vehicle, self.contact_vehicle, GRAVITY
         Q, Qd, s, V = self._split(t, state, speed)
         a, n = frame.axle_positions, self.n_axles
         q, qd = Q[:5], Qd[:5]
         ud, betad = Qd[5:5 + n], Qd[5 + n:]
-        r0 = frame.rolling_radius
         Gi = g * frame.wheelset_mass
         pre = 2 * frame.wheel_loads - Gi
         ci, ki, bi = frame.spring_rate, frame.damper_rate, frame.suspension_half_track
         psi_i, psid_i = q[2] + Q[5 + n:], qd[2] + betad
 
-        y, geo, dgeo, w_i, phi_i, yd, wd_i, phid_i = self._axles(geometry, Q, Qd, s, V)
-        e = frame_deflections(frame, q, w_i, phi_i)
-        ed = frame_deflections(frame, qd, wd_i, phid_i)
-        dw_dv, dphi_dv = dgeo[:, 0], -dgeo[:, 1]
-        fd = 0.5 * ki[:, None] * ed
+        k = self._axles(Q, Qd, s, V)
+        deflections = lambda q_, w_, p_: frame_deflections(frame, q_, w_, p_)  # noqa: E731
+        e = deflections(q, k.heave, k.roll)
+        fd = 0.5 * ki[:, None] * deflections(qd, k.heave_rate, k.roll_rate)
 
-        # conservative and damper forces of the first-order model, chained through the contact constraint; the
-        # per-axle part d(U)/dv_i acts on v, psi (arm a_i) and u_i
-        zero_d = jnp.zeros(n)
-        Uq, Uw, Uphi, Uy = jax.grad(self._frame_potential, argnums=(0, 1, 2, 3))(q, w_i, phi_i, y)
-        Rq, Rw, Rphi = jax.vjp(lambda q_, w_, p_: frame_deflections(frame, q_, w_, p_), q, w_i, phi_i)[1](fd)
-        per_axle = (Uw + Rw) * dw_dv + (Uphi + Rphi) * dphi_dv - Uy
-        grad_frame = (Uq + Rq).at[0].add(jnp.sum(per_axle)).at[2].add(jnp.sum(a * per_axle))
+        # conservative and damper forces of the frame, chained through the contact constraint; the per-axle part
+        # d(U)/dv_i acts on v, psi (arm a_i) and u_i
+        dq, per_axle = constrained_gradient(self._frame_potential, deflections, q, k, fd)
+        grad_frame = dq.at[0].add(jnp.sum(per_axle)).at[2].add(jnp.sum(a * per_axle))
         Up = jax.grad(self._primary_potential)(Q)  # the primary springs, and their dampers below
         grad_u = per_axle + Up[5:5 + n] + 2 * sv.primary_lateral_damping * ud
         grad_beta = Up[5 + n:] + 2 * sv.primary_longitudinal_damping * sv.primary_half_spacing**2 * betad
 
         F_spring = 0.5 * ci[:, None] * e + 0.5 * pre[:, None] + fd
-        Fz_s = jnp.sum(F_spring, axis=-1)
         Mx_s = bi * (F_spring[:, 0] - F_spring[:, 1])
+        load = Gi + jnp.sum(F_spring, axis=-1)
+        c = wr.contact_forces(self.creep_forces(coefficients), k, load, Mx_s, lateral_rate=qd[0] + a * qd[2] + ud,
+                              yaw=psi_i, yaw_rate=psid_i, speed=V, vehicle=frame)
 
-        load = Gi + Fz_s
-        c = wr.contact_forces(law, wr.creep_patch(frame, self.patch), self.creep_scale, geo, load, Mx_s,
-                              qd[0] + a * qd[2] + ud, psid_i, psi_i, zero_d, phid_i, wd_i, frame.contact_half_distance,
-                              r0, V)
-        gam, rad, N, Tx, Ty, FzT, MxT = c["gam"], c["rad"], c["N"], c["Tx"], c["Ty"], c["FzT"], c["MxT"]
-        nu_x, nu_y, FyT, Mz = c["nu_x"], c["nu_y"], c["FyT"], c["Mz"]
-
-        F_axle = FyT + FzT * dw_dv + MxT * dphi_dv
-        Q_frame = -grad_frame + jnp.zeros(5).at[0].set(jnp.sum(F_axle)).at[2].set(jnp.sum(a * F_axle + Mz))
-        Qgen = jnp.concatenate([Q_frame, -grad_u + F_axle, -grad_beta + Mz])
-
-        Y, Qv = wr.rail_forces(N, Ty, gam)
-        Ff = self.flange_stiffness * jnp.where(jnp.abs(y) > self.flange_clearance, jnp.abs(y) - self.flange_clearance,
-                                               0.0)
-        Y = Y + jnp.stack([jnp.where(y < 0, Ff, 0.0), jnp.where(y > 0, -Ff, 0.0)], axis=-1)
-        YQ = jnp.maximum(Y[:, 0] / Qv[:, 0], -Y[:, 1] / Qv[:, 1])
-        FyN = (load + FzT) * dw_dv + (Mx_s + MxT) * dphi_dv
-        H = -(FyN + FyT) + jnp.where(y < 0, Ff, -Ff)
-        L = wr.traction(Tx, Y, Qv, rad, gam, psi_i, r0)
-        diag = Diagnostics(y=y, YQ=YQ, lateral_acceleration=jnp.zeros(()), traction=L, N=N, Tx=Tx, Ty=Ty, Y=Y,
-                           Q=Qv, H=H, creepage_x=nu_x, creepage_y=nu_y, flange=Ff)
+        F_axle = c.FyT + c.FzT * k.dw_dv + c.MxT * k.dphi_dv
+        Q_frame = -grad_frame + jnp.zeros(5).at[0].set(jnp.sum(F_axle)).at[2].set(jnp.sum(a * F_axle + c.Mz))
+        Qgen = jnp.concatenate([Q_frame, -grad_u + F_axle, -grad_beta + c.Mz])
+        diag = wr.rail_diagnostics(c, k.y, jnp.zeros(()), flange=flange_force(k.y, self.flange_stiffness,
+                                                                             self.flange_clearance),
+                                   normal_resultant=(load + c.FzT) * k.dw_dv + (Mx_s + c.MxT) * k.dphi_dv,
+                                   yaw=psi_i, rolling_radius=frame.rolling_radius)
         return Qgen, diag
 
     # -- vector field -------------------------------------------------------------------------------------------
+    def _accelerations(self, t, state, args):
+        args = as_solver_args(args)
+        Qgen, diag = self.forces(t, state, args, args.creep_coefficients)
+        Minv = self.inverse_mass_matrix() if args.inverse_mass is None else args.inverse_mass
+        return Minv @ Qgen, diag
+
     def vector_field(self, t, state, args):
-        """``dy/dT`` for diffrax: ``args = (V0, dV/dT)`` or ``(V0, dV/dT, M^-1)`` [m/s, m/s^2]."""
-        if self.is_bogie:
-            return _bogie.vector_field(self, t, state, args)
-        Qgen, _ = self.forces(t, state, args[:2])
-        Minv = args[2] if len(args) > 2 else self.inverse_mass_matrix()
-        acc = Minv @ Qgen
+        """``dy/dT`` for diffrax, ``args`` from :meth:`solver_args` (or ``(V0, dV/dT)`` [m/s, m/s^2])."""
+        acc, _ = self._accelerations(t, state, args)
         # a finite track stiffness (possible only when traced): NaN, so that a sweep marks the point
         acc = jnp.where(jnp.all(jnp.isinf(self.vehicle.frame.track_lateral_stiffness)), acc, jnp.nan)
         return jnp.concatenate([state[self.n_coordinates:], acc])
@@ -360,72 +255,37 @@ class SuspendedModel(AbstractVehicleModel):
 
     def diagnostics(self, t, state, args) -> Diagnostics:
         """Wheel forces, Y/Q, creepages, traction (52,10) and body lateral acceleration at one state."""
-        if self.is_bogie:
-            return _bogie.forces(self, t, state, args[:2])[2]
-        Qgen, diag = self.forces(t, state, args[:2])
-        Minv = args[2] if len(args) > 2 else self.inverse_mass_matrix()
-        Qdd = Minv @ Qgen
+        Qdd, diag = self._accelerations(t, state, args)
         frame = self.vehicle.frame
         acc = Qdd[0] + frame.cg_height * Qdd[1] + frame.body_cg_offset * Qdd[2]
         return eqx.tree_at(lambda x: x.lateral_acceleration, diag, acc)
 
     def energy(self, t, state, args) -> Array:
         """Mechanical energy ``Q'^T M Q'/2 + U`` [J] (conserved without dampers and creep)."""
-        if self.is_bogie:
-            return _bogie.energy(self, t, state, args)
         Q, Qd, s, _ = self._split(t, state, args)
         return 0.5 * Qd @ self.mass_matrix() @ Qd + self.potential_energy(Q, s)
 
     # -- states -------------------------------------------------------------------------------------------------
     def initial_state(self, y0_lateral: ArrayLike = 0.0, yaw: ArrayLike = 0.0, lateral_velocity: ArrayLike = 0.0):
         """State from an initial frame lateral offset [m] (report sign: to the right), frame yaw [rad] and lateral
-        rate [m/s], with the wheelsets centred in their axle boxes. Raises ValueError as
-        :meth:`FirstOrderModel.initial_state` for an impossible start. Bogie vehicle: the whole vehicle displaced
-        as one rigid body (:func:`jaxrail.models.bogie.initial_state`)."""
-        if self.is_bogie:
-            return _bogie.initial_state(self, y0_lateral, yaw, lateral_velocity)
-        x5 = self.rigid_model.initial_state(y0_lateral, yaw, lateral_velocity)
+        rate [m/s], with the wheelsets centred in their axle boxes. Raises ValueError for an impossible start
+        (:func:`jaxrail.models.base.require_start`)."""
+        y0, ps = as_array(y0_lateral), as_array(yaw)
+        require_start(y0, ps, self.flange_clearance)
         nq = self.n_coordinates
-        return jnp.zeros(2 * nq).at[:3].set(x5[:3]).at[nq].set(x5[5])
+        return jnp.zeros(2 * nq).at[0].set(y0).at[2].set(ps).at[nq].set(as_array(lateral_velocity))
 
     def is_possible_state(self, state) -> Array:
         """Finite, wheelsets within 10 mm beyond the flange clearance, frame and wheelset yaw below 0.05 rad."""
-        if self.is_bogie:
-            return _bogie.is_possible_state(self, state)
         n = self.n_axles
-        yaw = state[2] + state[5 + n:5 + 2 * n]
-        return super().is_possible_state(state) & (jnp.abs(state[2]) < 0.05) & jnp.all(jnp.abs(yaw) < 0.05)
+        yaws = jnp.concatenate([state[2:3], state[2] + state[5 + n:5 + 2 * n]])
+        return within_rails(self, state, (jnp.ones(()), jnp.zeros(())), yaws=yaws)
 
-    def check(self) -> None:
+    def check_vehicle(self) -> None:
         """Raise ``ValueError`` for physically impossible parameters (every element of a batched model)."""
-        if self.is_bogie:
-            return _bogie.check(self)
-        self.rigid_model.check()
-        sv = self.vehicle
+        check_frame(self.vehicle.frame)
+        sv = host(self.vehicle)
         for name in ("primary_longitudinal_stiffness", "primary_lateral_stiffness", "primary_longitudinal_damping",
                      "primary_lateral_damping"):
             require(getattr(sv, name) >= 0, f"{name} must be >= 0 everywhere (SI units)", got=getattr(sv, name))
         require(sv.primary_half_spacing > 0, "primary_half_spacing must be > 0 [m]", got=sv.primary_half_spacing)
-
-
-def _check_options(vehicle, creep, geometry, track, flange_stiffness, flange_clearance, creep_scale, patch):
-    """The options of a bogie-vehicle model (the rules of :class:`FirstOrderModel`)."""
-    if creep is not None and not isinstance(creep, AbstractCreepLaw):
-        raise ValueError("SuspendedModel: creep must be a creep law (jaxrail.contact.AbstractCreepLaw), got "
-                         f"{type(creep).__name__}.")
-    if patch not in ("circular", "hertz"):
-        raise ValueError(f"SuspendedModel: patch must be 'circular' or 'hertz', got {patch!r}.")
-    if geometry is not None and not isinstance(geometry, AbstractWheelsetGeometry):
-        raise ValueError("SuspendedModel: geometry must be a CircularGeometry or TabulatedGeometry.")
-    if track is not None and not callable(track):
-        raise ValueError("SuspendedModel: track must be a track input, track(s) -> (alignment, level, cross_level).")
-    require(as_array(flange_stiffness) >= 0, "SuspendedModel: flange_stiffness must be >= 0 [N/m]",
-            got=flange_stiffness)
-    if flange_clearance is not None:
-        require(as_array(flange_clearance) > 0, "SuspendedModel: flange_clearance must be > 0 [m]",
-                got=flange_clearance)
-    require(as_array(creep_scale) >= 0, "SuspendedModel: creep_scale must be >= 0", got=creep_scale)
-    if geometry is None:
-        require(jnp.isfinite(vehicle.rho0_wheel), "SuspendedModel: the default circular geometry needs a finite "
-                "rho0_wheel (a hollow tread); for a cone pass geometry=jr.TabulatedGeometry.from_profiles(...)",
-                got=vehicle.rho0_wheel)
