@@ -23,7 +23,7 @@ def test_each_class_has_exactly_the_fields_of_its_table():
     for table in (VEHICLE_FIELDS, SUSPENDED_FIELDS, BOGIE_VEHICLE_FIELDS):
         for name, f in table.items():
             assert f.rule in RULES and f.shape in ("one", "axle", "list") and f.unit and f.meaning, name
-            assert (f.rule == "+inf") == (f.inf is not None), name
+            assert f.rule != "+inf" or f.inf is not None, name
 
 
 def test_a_name_means_the_same_in_every_table():
@@ -92,6 +92,8 @@ def test_check_vehicle_names_the_element_of_a_batch_that_fails():
     elastic = jr.examples.two_axle_elastic()
     with pytest.raises(ValueError, match=r"Vehicle: body_mass must be > 0 \[kg\] \(body mass\), got -1.0"):
         check_vehicle(eqx.tree_at(lambda s: s.frame.body_mass, elastic, jnp.asarray(-1.0)))
+    with pytest.raises(ValueError, match=r"primary_lateral_stiffness must be a finite number .*rigidly guided limit"):
+        jr.examples.two_axle_elastic(primary_lateral_stiffness=math.inf)
     with pytest.raises(ValueError, match="SuspendedVehicle: primary_half_spacing must be > 0"):
         check_vehicle(eqx.tree_at(lambda s: s.primary_half_spacing, elastic, jnp.zeros(2)))
     coach = jr.examples.bogie_coach()

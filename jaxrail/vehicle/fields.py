@@ -58,7 +58,8 @@ class Field(NamedTuple):
         default: the value when the field is left out (:data:`REQUIRED`: it must be given; ``None``: derived).
         shape: ``"one"`` (one number), ``"axle"`` (one number for all axles, or one value per axle) or ``"list"``
             (a list of positions, one per axle or bogie).
-        inf: for rule ``+inf``, what ``inf`` means (e.g. ``"inf: a conical tread"``).
+        inf: for rule ``+inf``, what ``inf`` means (e.g. ``"inf: a conical tread"``); for another rule, where the
+            limit ``inf`` is found instead (appended to the message that refuses it).
         hint: what to do when the rule fails, appended to the message.
     """
 
@@ -121,14 +122,14 @@ VEHICLE_FIELDS = {
                               "every axle must carry load"),
 }
 
-_RIGID = "the rigidly guided limit is the frame Vehicle itself, with jr.FirstOrderModel"
+_RIGID = "inf: the rigidly guided limit is the frame Vehicle itself, with jr.FirstOrderModel"
 
 #: :class:`jaxrail.SuspendedVehicle`: its primary suspension (its ``frame`` is a :class:`jaxrail.Vehicle`)
 SUSPENDED_FIELDS = {
     "primary_longitudinal_stiffness": Field("N/m", "primary longitudinal stiffness k_x per axle box (0: none)", "0+",
-                                            shape="axle", hint=_RIGID),
+                                            shape="axle", inf=_RIGID),
     "primary_lateral_stiffness": Field("N/m", "primary lateral stiffness k_y per axle box (0: none)", "0+",
-                                       shape="axle", hint=_RIGID),
+                                       shape="axle", inf=_RIGID),
     "primary_longitudinal_damping": Field("N s/m", "primary longitudinal damping c_x per axle box (0: none)", "0+",
                                           0.0, shape="axle"),
     "primary_lateral_damping": Field("N s/m", "primary lateral damping c_y per axle box (0: none)", "0+", 0.0,

@@ -56,7 +56,7 @@ def check_fields(values: dict, table: dict, cls: str) -> None:
             ok = np.isfinite(x)
             if not ok.all():
                 raise ValueError(f"{cls}: {name} must be a finite number [{f.unit}] ({f.meaning}), got "
-                                 f"{_show(x, ok, _ndim(f))}" + _hint(f))
+                                 f"{_show(x, ok, _ndim(f))}" + (f" ({f.inf})." if f.inf else _hint(f)))
     for name, f in table.items():
         x = values[name]
         if x is None or not is_concrete(x) or f.rule in ("x", "pos"):
