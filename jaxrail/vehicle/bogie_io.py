@@ -41,16 +41,18 @@ def read_bogie_fields(where, table, suggest=None, describe=None, is_number=None)
 
 
 def bogie_from_file(path, fields, profiles, apply_profiles) -> BogieVehicle:
-    """Build the vehicle from checked ``fields`` (contact values from ``[profiles]`` when given)."""
+    """Build the vehicle from checked ``fields`` (contact values from ``[profiles]`` when given), as
+    :func:`jaxrail.vehicle.io.load_vehicle` does."""
+    from .io import _FROM_PROFILES, _with_stand_ins
+
     if profiles:
-        given = [k for k in ("gamma0", "rho0", "rho0_wheel", "contact_half_distance") if k in fields]
+        given = [k for k in _FROM_PROFILES if k in fields]
         if given:
             raise ValueError(f"{path}: {', '.join(given)} come from the [profiles] section; remove them from "
                              f"[{SECTION}], or remove [profiles].")
         if apply_profiles is None:
             raise ValueError(f"{path}: the file names profiles ([profiles]); read it with jr.load_vehicle.")
-        fields = {**fields, "gamma0": 0.04, "rho0": 0.3, "rho0_wheel": 0.45,
-                  "contact_half_distance": 0.5 * profiles["gauge"] + 0.0375}
+        fields = _with_stand_ins(fields, profiles)
     try:
         veh = BogieVehicle(**fields)
         return apply_profiles(veh, profiles) if profiles else veh
