@@ -111,31 +111,30 @@ def _energy(model, t, ys, args):
 
 
 def compare(new: dict, old: dict, rtol: float) -> int:
-    worst, bad = 0.0, []
-    for key in sorted(old):
-        if key.endswith("/states"):
-            continue
-        if key not in new:
-            print(f"{key:55s} missing")
-            bad.append(key)
-            continue
-        a, b = np.asarray(new[key], float), np.asarray(old[key], float)
-        if a.shape != b.shape:
-            print(f"{key:55s} shape {b.shape} -> {a.shape}")
-            bad.append(key)
-            continue
-        fin = np.isfinite(b)
-        same_inf = np.array_equal(np.isfinite(a), fin) and np.array_equal(a[~fin], b[~fin], equal_nan=True)
-        ref = np.max(np.abs(b[fin])) if fin.any() else 1.0
-        err = float(np.max(np.abs(a[fin] - b[fin])) / ref) if fin.any() and ref > 0 else 0.0
-        if not same_inf:
-            err = math.inf
-        worst = max(worst, err)
-        flag = "" if err <= rtol else "   <-- moved"
-        if err > rtol:
-            bad.append(key)
-        print(f"{key:55s} {err:9.2e}{flag}")
-    print(f"largest relative difference {worst:.2e} ({len(bad)} above {rtol:g})")
+    """Print, per configuration, the largest relative difference (to the largest entry of each quantity) and its
+    quantity, the critical speeds before and after, and the quantities above ``rtol``; 1 if any is above."""
+    bad = []
+    for conf in sorted({k.split("/")[0] for k in old}):
+        errs = {}
+        for key in (k for k in old if k.startswith(conf + "/") and not k.endswith("/states")):
+            quantity = key.split("/", 1)[1]
+            if key not in new or np.shape(new[key]) != np.shape(old[key]):
+                errs[quantity] = math.inf
+                continue
+            a, b = np.asarray(new[key], float), np.asarray(old[key], float)
+            fin = np.isfinite(b)
+            if not (np.array_equal(np.isfinite(a), fin) and np.array_equal(a[~fin], b[~fin], equal_nan=True)):
+                errs[quantity] = math.inf
+                continue
+            ref = np.max(np.abs(b[fin])) if fin.any() else 0.0
+            errs[quantity] = float(np.max(np.abs(a[fin] - b[fin])) / ref) if ref > 0 else 0.0
+        worst = max(errs, key=errs.get)
+        moved = sorted(q for q, e in errs.items() if e > rtol)
+        bad += [f"{conf}/{q}" for q in moved]
+        vc = f"{float(old[conf + '/critical_speed']):.4f} -> {float(new.get(conf + '/critical_speed', np.nan)):.4f}"
+        print(f"{conf:32s} largest {errs[worst]:9.2e} ({worst}); V_c {vc} m/s"
+              + (f"; above {rtol:g}: {', '.join(moved)}" if moved else ""))
+    print(f"{len(bad)} quantities above {rtol:g}")
     return 1 if bad else 0
 
 
