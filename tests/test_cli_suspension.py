@@ -27,9 +27,9 @@ def test_suspension_map_file_plot_and_table(tmp_path, capsys):
     # more yaw damping, a higher critical speed at the nominal stiffness (measured 174.6 -> 199.8 m/s)
     assert res.values[0, 1] > res.values[0, 0] + 10
     assert png.stat().st_size > 10_000
-    # the table (no --json), same compiled program
-    assert main(["suspension-map", "--example", "bogie_coach", "--axis", f"primary_longitudinal_stiffness={KX0},1e7",
-                 "--axis", f"yaw_damper_rate={CYD0},4e5"]) == 0
+    # the table (no --json), same compiled program; --model bogie is the default of a bogie vehicle
+    assert main(["suspension-map", "--example", "bogie_coach", "--model", "bogie", "--axis",
+                 f"primary_longitudinal_stiffness={KX0},1e7", "--axis", f"yaw_damper_rate={CYD0},4e5"]) == 0
     text = capsys.readouterr().out
     assert "linear critical speed [m/s]" in text and "174.6" in text
 
@@ -69,3 +69,19 @@ def test_suspension_commands_refuse_bad_input(tmp_path):
         main(["suspension-design", "--example", "bogie_coach", "--target", "150"])
     with pytest.raises(SystemExit):  # argparse: 0 < V_MIN < V_MAX
         main(["suspension-map", "--example", "bogie_coach", "--speed-range", "300:10"])
+
+
+def test_suspension_commands_refuse_a_model_of_another_vehicle(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["suspension-map", "--example", "bogie_coach", "--model", "suspended"])
+    assert exc.value.code == 2
+    assert ("--model suspended runs on a vehicle on elastically guided wheelsets (jaxrail.SuspendedVehicle), but "
+            "example bogie_coach is a bogie vehicle (jaxrail.BogieVehicle): pass --model bogie, or leave --model "
+            "out.") in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        main(["suspension-design", "--example", "two_axle_elastic", "--model", "bogie", "--target", "150", "--free",
+              "yaw_damper_rate"])
+    assert exc.value.code == 2 and "pass --model suspended" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:  # argparse: the rigidly guided models have no suspension to design
+        main(["suspension-map", "--example", "bogie_coach", "--model", "first-order"])
+    assert exc.value.code == 2 and "invalid choice: 'first-order'" in capsys.readouterr().err

@@ -8,7 +8,7 @@ its layer, from the ground floor up:
 2. ``models`` (the dimensionless mapping, the linear and nonlinear models)
 3. ``analysis`` (critical speeds, linearization, simulation, bifurcation)
 4. ``studies`` (named parameters, sweeps, design)
-5. ``plot``, ``cli``, ``cli_nonlinear``, ``__main__`` (the user's side)
+5. ``plot``, ``cli`` (the command-line package), ``__main__`` (the user's side)
 
 The package ``__init__`` (the public API) sits above all of them.
 """
@@ -25,7 +25,7 @@ LAYERS = {
     "models": 2,
     "analysis": 3,
     "studies": 4,
-    "plot": 5, "cli": 5, "cli_nonlinear": 5, "cli_suspension": 5, "__main__": 5,
+    "plot": 5, "cli": 5, "__main__": 5,
 }
 
 

@@ -77,7 +77,8 @@ def test_unwritable_cache_directory_is_skipped(tmp_path):
     assert cache.enable_compilation_cache(blocker / "cache") is None
 
 
-@pytest.mark.parametrize("argv, expect", [(["--help"], "critical-speed"), (["--version"], "jaxrail 0.")])
+@pytest.mark.parametrize("argv, expect", [(["--help"], "critical-speed"), (["--version"], "jaxrail 0."),
+                                          (["simulate", "--help"], "--model NAME")])
 def test_help_and_version_do_not_import_jax(argv, expect):
     code = (
         "import sys, _jaxrail_cli\n"
@@ -100,6 +101,12 @@ def test_entry_point_runs_a_command(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert '"km_per_h"' in proc.stdout
     assert any((tmp_path / "cache").iterdir())  # the run filled the cache
+
+
+def test_python_m_jaxrail_runs_the_command_line():
+    proc = subprocess.run([sys.executable, "-m", "jaxrail", "--version"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("jaxrail 0.")
 
 
 class _Labelled(eqx.Module):
@@ -195,4 +202,4 @@ def test_a_repeated_command_does_not_trace_the_solver_again(tmp_path):
     assert runs[0][-3] != "0" and runs[0][-2] != "0", runs  # the first process traces the solvers ...
     assert runs[1][-3:-1] == ["0", "0"], runs  # ... the second reads them back
     assert runs[0][-1] == runs[1][-1]  # and gets the same amplitude, to the last digit
-    assert list((tmp_path / "exported").glob("_report-*.jaxfn")) and list((tmp_path / "exported").glob("_solve-*"))
+    assert list((tmp_path / "exported").glob("critical_speed_report-*.jaxfn")) and list((tmp_path / "exported").glob("_solve-*"))

@@ -1,6 +1,6 @@
 """The suspension commands: ``jaxrail suspension-map`` (the linear critical speed of a suspended vehicle over two
 suspension parameters) and ``jaxrail suspension-design`` (tune to a target critical speed, or solve for one
-parameter), on :class:`jaxrail.SuspendedModel`.
+parameter), on :class:`jaxrail.SuspendedModel` or :class:`jaxrail.BogieModel`.
 
     jaxrail suspension-map --example bogie_coach [--axis primary_longitudinal_stiffness=2e6:6e7:8:log]
                            [--axis yaw_damper_rate=2e4:1e6:8:log] [--speed 150] [--plot map.png] [--out map.npz]
@@ -9,10 +9,12 @@ parameter), on :class:`jaxrail.SuspendedModel`.
     jaxrail suspension-design --example bogie_coach --target 150 --solve primary_longitudinal_stiffness=5e6:3e7
 
 The vehicle is a built-in example (``bogie_coach``, ``two_axle_elastic``; ``bogie-coach`` is accepted too) or a
-vehicle file with a ``[bogie_vehicle]`` section; names are the vehicle's fields (``jaxrail.vehicle.bogie.BOGIE_FIELDS``).
-The critical speed is :func:`jaxrail.linear_critical_speed` on ``--speed-range`` (default 10:300 m/s). Like
-:mod:`jaxrail.cli`, this module imports only the standard library at module level; :func:`jaxrail.cli.build_parser`
-registers the commands with :func:`add_parsers`.
+vehicle file with a ``[suspended_vehicle]`` or ``[bogie_vehicle]`` section; names are the vehicle's fields (the
+tables of :mod:`jaxrail.vehicle.fields`).
+The model is ``--model suspended`` or ``--model bogie`` (:mod:`jaxrail.cli.registry`), by default the one that fits
+the vehicle. The critical speed is :func:`jaxrail.linear_critical_speed` on ``--speed-range`` (default 10:300 m/s):
+one function per command (:func:`_critical_speed_on`), passed to every study of the command, so that they share its
+trace. Standard library only at module level.
 """
 
 from __future__ import annotations
@@ -22,8 +24,15 @@ import json
 import math
 import sys
 
+from .registry import examples_of, model_class, select
+from .common import load_vehicle_file, model_arg, parse_axis, refuse, vehicle_args
+
+__all__ = ["SUSPENDED_MODELS", "SUSPENDED_EXAMPLES", "DEFAULT_AXES", "add_parsers"]
+
+#: the models of these commands (:data:`jaxrail.cli.registry.MODELS`)
+SUSPENDED_MODELS = ("suspended", "bogie")
 #: the built-in suspended vehicles, by their command-line name (functions of :mod:`jaxrail.examples`)
-SUSPENDED_EXAMPLES = ("bogie_coach", "two_axle_elastic")
+SUSPENDED_EXAMPLES = examples_of(SUSPENDED_MODELS)
 DEFAULT_AXES = ("primary_longitudinal_stiffness=2e6:6e7:8:log", "yaw_damper_rate=2e4:1e6:8:log")
 
 
@@ -43,8 +52,8 @@ def _suspended_vehicle(args, cmd):
     if (args.example is None) == (args.vehicle is None):
         raise SystemExit(f"jaxrail {cmd}: give either VEHICLE.toml or --example NAME "
                          f"({', '.join(SUSPENDED_EXAMPLES)}).")
-    from . import examples
-    from .vehicle import BogieVehicle, SuspendedVehicle
+    from .. import examples
+    from ..vehicle import BogieVehicle, SuspendedVehicle
 
     if args.example is not None:
         name = args.example.replace("-", "_")
@@ -52,12 +61,10 @@ def _suspended_vehicle(args, cmd):
             raise SystemExit(f"jaxrail {cmd}: unknown example {args.example!r}; suspended vehicles: "
                              f"{', '.join(SUSPENDED_EXAMPLES)} (a rigidly guided vehicle goes to jaxrail sweep).")
         return getattr(examples, name)(), f"example {name}"
-    from .cli import _load_vehicle
-
-    veh = _load_vehicle(args.vehicle)
+    veh = load_vehicle_file(args.vehicle)
     if not isinstance(veh, (BogieVehicle, SuspendedVehicle)):
         raise SystemExit(f"jaxrail {cmd}: {args.vehicle} describes a rigidly guided Vehicle; give a file with a "
-                         "[bogie_vehicle] section (or use jaxrail sweep / jaxrail design).")
+                         "[suspended_vehicle] or [bogie_vehicle] section (or use jaxrail sweep / jaxrail design).")
     return veh, args.vehicle
 
 
@@ -70,36 +77,37 @@ def _plain(name: str) -> str:
     return name[len("vehicle."):] if name.startswith("vehicle.") else name
 
 
-_SPEED_FNS = {}
+def _critical_speed_on(v_min: float, v_max: float, n_scan: int):
+    """``model -> jaxrail.linear_critical_speed(model, v_min, v_max, n_scan=n_scan)`` [m/s].
 
+    A command builds it once and passes the same function to each of its studies (the sweep, the tuning's value and
+    gradient programs, the root find): each traces it, and the solver inside it (a stored program of
+    :mod:`jaxrail.analysis.linear_stability`) is traced once and reused. It is a ``functools.partial`` of the public
+    function, so that the studies' own programs can be stored on disk (:class:`jaxrail.core.cache.stored_jit`).
+    """
+    import functools
 
-def _speed_fn(lo: float, hi: float, n_scan: int):
-    """The jitted linear critical speed on ``[lo, hi]``: one object per setting, so that its trace is reused by every
-    program of a command (sweep, tune, root find) and by later commands of the same process."""
-    key = (float(lo), float(hi), int(n_scan))
-    if key not in _SPEED_FNS:
-        import equinox as eqx
+    from ..analysis.linear_stability import linear_critical_speed
 
-        from .analysis.linear_stability import linear_critical_speed
-
-        _SPEED_FNS[key] = eqx.filter_jit(lambda m: linear_critical_speed(m, key[0], key[1], n_scan=key[2]))
-    return _SPEED_FNS[key]
+    return functools.partial(linear_critical_speed, v_min=float(v_min), v_max=float(v_max), n_scan=int(n_scan))
 
 
 def _setup(args, cmd):
-    from .models.suspended import SuspendedModel
-
     veh, title = _suspended_vehicle(args, cmd)
     if args.n_scan < 2:
         raise SystemExit(f"jaxrail {cmd}: --n-scan must be >= 2, got {args.n_scan}.")
-    return SuspendedModel(veh), _speed_fn(*args.speed_range, args.n_scan), title
+    try:
+        entry = select(args.model, veh, title, SUSPENDED_MODELS)
+    except ValueError as err:
+        refuse(cmd, err)
+    return model_class(entry.name)(veh), _critical_speed_on(*args.speed_range, args.n_scan), title
 
 
-def _cmd_map(args, parse_axis) -> int:
+def _cmd_map(args) -> int:
     import numpy as np
 
-    from .plot import stability_map
-    from .studies.sweep import sweep
+    from ..plot import stability_map
+    from ..studies.sweep import sweep
 
     axes = dict(parse_axis(a) for a in (args.axis or DEFAULT_AXES))
     if len(axes) != 2:
@@ -152,12 +160,12 @@ def _cmd_map(args, parse_axis) -> int:
     return 0
 
 
-def _cmd_design(args, parse_axis) -> int:
+def _cmd_design(args) -> int:
     import numpy as np
 
-    from .studies.design import UnreachableTargetError, tune
-    from .studies.params import get_param, set_param
-    from .studies.search import solve_parameter
+    from ..studies.design import UnreachableTargetError, tune
+    from ..studies.params import get_param, set_param
+    from ..studies.search import solve_parameter
 
     if args.target is None:
         raise SystemExit("jaxrail suspension-design: give --target SPEED [m/s].")
@@ -214,7 +222,7 @@ def _cmd_design(args, parse_axis) -> int:
         "message": message,
     }
     if args.out:
-        from .vehicle.io import save_vehicle
+        from ..vehicle.io import save_vehicle
 
         save_vehicle(veh1, args.out, comment=f"jaxrail suspension-design from {title}: {message}")
         rep["saved"] = args.out
@@ -238,15 +246,12 @@ def _cmd_design(args, parse_axis) -> int:
     return 0
 
 
-def add_parsers(sub, vehicle_args, parse_axis) -> None:
-    """Add ``suspension-map`` and ``suspension-design`` to the subparsers ``sub`` of :func:`jaxrail.cli.build_parser`.
-
-    ``vehicle_args(parser)`` adds VEHICLE.toml / ``--example`` / ``--json``; ``parse_axis(spec)`` reads
-    ``NAME=START:STOP:NUM[:log]`` or ``NAME=v1,v2,...`` into ``(name, values)`` (or exits with a message).
-    """
+def add_parsers(sub) -> None:
+    """Add ``suspension-map`` and ``suspension-design`` to the subparsers ``sub`` of :func:`jaxrail.cli.build_parser`."""
 
     def model_args(p):
-        vehicle_args(p)
+        vehicle_args(p, SUSPENDED_EXAMPLES)
+        model_arg(p, SUSPENDED_MODELS)
         p.add_argument("--speed-range", type=_speed_range, default=(10.0, 300.0), metavar="V_MIN:V_MAX",
                        help="speeds searched for the first Hopf crossing [m/s] (default 10:300)")
         p.add_argument("--n-scan", type=int, default=48, metavar="N",
@@ -254,7 +259,8 @@ def add_parsers(sub, vehicle_args, parse_axis) -> None:
 
     mp = sub.add_parser(
         "suspension-map", help="linear critical speed of a suspended vehicle over two suspension parameters",
-        description="Stability map of a suspended vehicle (jr.SuspendedModel): the linear critical speed over a grid "
+        description="Stability map of a suspended vehicle (jr.SuspendedModel, jr.BogieModel): the linear critical "
+                    "speed over a grid "
                     "of two vehicle fields, by default the primary longitudinal stiffness [N/m per axle box] x the "
                     "yaw-damper rate [N s/m per damper].",
         epilog=f"Examples: {', '.join(SUSPENDED_EXAMPLES)} (also written with '-').")
@@ -264,7 +270,7 @@ def add_parsers(sub, vehicle_args, parse_axis) -> None:
     mp.add_argument("--speed", type=float, metavar="V", help="operating speed [m/s]: outline the region stable at it")
     mp.add_argument("--out", metavar="FILE.npz|DIR", help="save the labelled result")
     mp.add_argument("--plot", metavar="FILE.png", help="write the stability map")
-    mp.set_defaults(func=lambda args: _cmd_map(args, parse_axis))
+    mp.set_defaults(func=_cmd_map)
 
     de = sub.add_parser(
         "suspension-design", help="tune suspension parameters to a target critical speed, or solve for one",
@@ -282,4 +288,4 @@ def add_parsers(sub, vehicle_args, parse_axis) -> None:
     de.add_argument("--steps", type=int, default=100, help="most tuning steps (default 100)")
     de.add_argument("--starts", type=int, default=1, help="tuning starts (default 1, the nominal design)")
     de.add_argument("--out", metavar="VEHICLE.toml", help="write the designed vehicle")
-    de.set_defaults(func=lambda args: _cmd_design(args, parse_axis))
+    de.set_defaults(func=_cmd_design)

@@ -1,15 +1,19 @@
-"""The nonlinear commands: ``jaxrail simulate`` (one run of the first-order model (52,8) in the time domain) and
+"""The nonlinear commands: ``jaxrail simulate`` (one run of a vehicle model in the time domain) and
 ``jaxrail bifurcation`` (limit-cycle amplitude against speed, the nonlinear critical speed).
 
     jaxrail simulate --example two_axle --speed 80 [--t1 10] [--y0 0.003] [--plot run.png] [--json] [--out run.npz]
     jaxrail simulate wagon.toml --speed 120 --profiles S1002 UIC60 --inclination 1:40
+    jaxrail simulate --example two_axle --model second-order --speed 30 --t1 0.5
+    jaxrail simulate --example bogie_coach --speed 150 --t1 5
     jaxrail bifurcation --example two_axle --speeds 60:100:21 [--t1 15] [--plot bif.png] [--out bif.npz] [--json]
 
-The model is :class:`jaxrail.FirstOrderModel` on the vehicle's circular profiles, or, with ``--profiles`` or a
-vehicle file's ``[profiles]`` section, on the contact table of that wheel and rail (the vehicle's contact values
-linearized from the same profiles by :func:`jaxrail.vehicle_with_profiles`; the table spans +-12 mm, the deadband
-flange spring acts beyond 11 mm). :func:`jaxrail.cli.build_parser` registers the commands with :func:`add_parsers`; like
-:mod:`jaxrail.cli`, this module imports only the standard library at module level.
+The model is ``--model`` (:mod:`jaxrail.cli.registry`), by default the one that fits the vehicle:
+:class:`jaxrail.FirstOrderModel` for a rigidly guided vehicle (``--model second-order``:
+:class:`jaxrail.SecondOrderModel` on the same vehicle), :class:`jaxrail.SuspendedModel` for a suspended vehicle and
+:class:`jaxrail.BogieModel` for a bogie vehicle. A rigidly guided vehicle runs on its circular profiles or, with ``--profiles`` or a vehicle file's
+``[profiles]`` section, on the contact table of that wheel and rail (the vehicle's contact values linearized from
+the same profiles by :func:`jaxrail.vehicle_with_profiles`; the table spans +-12 mm, the deadband flange spring acts
+beyond 11 mm); the suspended models run on the vehicle's circular profiles. Standard library only at module level.
 """
 
 from __future__ import annotations
@@ -19,6 +23,12 @@ import json
 import math
 import sys
 import time
+
+from .registry import examples_of, model_class, select
+from .common import inclination, model_arg, vehicle_args, vehicle_from_args
+
+__all__ = ["CREEP_LAWS", "TABLE_HALF_WIDTH", "PROFILE_FLANGE_CLEARANCE", "PROFILE_Y0_LARGE", "cmd_simulate",
+           "cmd_bifurcation", "add_parsers"]
 
 #: creep laws by their command-line name (classes of :mod:`jaxrail.contact`, built with the vehicle's friction)
 CREEP_LAWS = {"chartet": "Chartet", "levi": "Levi", "vermeulen-johnson": "VermeulenJohnson",
@@ -74,19 +84,6 @@ def _speed_grid(text):
     return start, stop, num
 
 
-def _inclination(text):
-    """``1:40``, ``1/40``, ``0.025`` or ``0`` -> the cant as a slope."""
-    t = text.strip().replace(" ", "")
-    try:
-        for sep in (":", "/"):
-            if sep in t:
-                a, b = t.split(sep)
-                return float(a) / float(b)
-        return float(t)
-    except (ValueError, ZeroDivisionError):
-        raise argparse.ArgumentTypeError(f"{text!r}: give it as 1:40, 1/40, 0.025 or 0") from None
-
-
 def _finite_or_none(x):
     x = float(x)
     return x if math.isfinite(x) else None
@@ -100,8 +97,8 @@ def _refuse(cmd: str, err: Exception) -> int:
 def _read_profile(spec: str, kind: str):
     import os
 
-    from .profiles.base import AbstractRailProfile, AbstractWheelProfile
-    from .profiles.readers import read
+    from ..profiles.base import AbstractRailProfile, AbstractWheelProfile
+    from ..profiles.readers import read
 
     ext = os.path.splitext(spec)[1].lower()
     try:  # plain text cannot tell wheel from rail: the position on the command line does
@@ -109,25 +106,34 @@ def _read_profile(spec: str, kind: str):
     except (ValueError, OSError) as err:
         raise ValueError(f"--profiles: {kind} {spec!r}: {err}") from None
     if not isinstance(prof, AbstractWheelProfile if kind == "wheel" else AbstractRailProfile):
-        from .profiles.shipped import shipped
+        from ..profiles.shipped import shipped
 
         raise ValueError(f"--profiles: {spec!r} is not a {kind} profile; give WHEEL RAIL, e.g. S1002 UIC60 "
                          f"(built-in profiles: {', '.join(shipped())}).")
     return prof
 
 
-def _model(args, veh):
-    """(model, vehicle with its contact values, words for the contact geometry) for the command's arguments."""
+def _model(args, veh, title):
+    """``(model, vehicle with its contact values, words for the contact geometry, registry entry)`` for the
+    command's arguments; ValueError for arguments that do not fit (a ``--model`` of another vehicle, say)."""
     import os
 
-    from . import contact
-    from .models.first_order import FirstOrderModel
+    from .. import contact
 
-    creep = None if args.creep == "chartet" else getattr(contact, CREEP_LAWS[args.creep])(mu=veh.friction)
+    entry = select(args.model, veh, title)
+    cls = model_class(entry.name)
+    mu = _contact_vehicle(entry, veh).friction
+    creep = None if args.creep == "chartet" else getattr(contact, CREEP_LAWS[args.creep])(mu=mu)
+    if not entry.rigid:
+        if args.profiles or args.inclination is not None:
+            raise ValueError(f"--profiles and --inclination apply to the models of a rigidly guided vehicle "
+                             f"(first-order, second-order); --model {entry.name} runs on the vehicle's circular "
+                             "profiles.")
+        return cls(veh, creep), veh, "circular profiles", entry
     wheel = rail = None
     gauge, incl, r_nominal = 1.435, 1 / 40, veh.rolling_radius
     if args.vehicle is not None:
-        from .vehicle.io import read_vehicle_file
+        from ..vehicle.io import read_vehicle_file
 
         fields, named = read_vehicle_file(args.vehicle)
         r_nominal = fields["rolling_radius"]  # the file's radius is the nominal one; veh has the centred one
@@ -143,11 +149,11 @@ def _model(args, veh):
         linearized = linearized and args.inclination == incl
         incl = args.inclination
     if wheel is None:
-        return FirstOrderModel(veh, creep), veh, "circular profiles"
+        return cls(veh, creep), veh, "circular profiles", entry
     import jax.numpy as jnp
 
-    from .geometry.factory import vehicle_with_profiles
-    from .geometry.wheelset import TabulatedGeometry
+    from ..geometry.factory import vehicle_with_profiles
+    from ..geometry.wheelset import TabulatedGeometry
 
     w, r = _read_profile(wheel, "wheel"), _read_profile(rail, "rail")
     pair = f"{os.path.basename(wheel)} / {os.path.basename(rail)}"
@@ -158,24 +164,29 @@ def _model(args, veh):
     y = jnp.linspace(-TABLE_HALF_WIDTH, TABLE_HALF_WIDTH, 241)
     geometry = TabulatedGeometry.from_profiles(w, r, y=y, gauge=gauge, rail_inclination=incl,
                                                rolling_radius=r_nominal)
-    model = FirstOrderModel(veh, creep, geometry=geometry, flange_clearance=PROFILE_FLANGE_CLEARANCE)
-    return model, veh, f"{names} (contact table)"
+    model = cls(veh, creep, geometry=geometry, flange_clearance=PROFILE_FLANGE_CLEARANCE)
+    return model, veh, f"{names} (contact table)", entry
 
 
-def _describe(args, model) -> str:
-    mu = float(model.vehicle.friction)
+def _contact_vehicle(entry, veh):
+    """The description that carries the contact data (friction, profiles): the frame of a suspended vehicle."""
+    return veh.frame if entry.vehicle == "SuspendedVehicle" else veh
+
+
+def _describe(args, entry, veh) -> str:
+    mu = float(_contact_vehicle(entry, veh).friction)
     return f"{args.creep} creep (mu = {mu:g})"
 
 
 def cmd_simulate(args, veh, title) -> int:
     import numpy as np
 
-    from .analysis.simulation import simulate
-    from .core.results import RESULT, result_name
-    from .models.first_order import nadal_limit
+    from ..analysis.simulation import simulate
+    from ..core.results import RESULT, result_name
+    from ..models.wheel_rail import nadal_limit
 
     try:
-        model, veh, geometry = _model(args, veh)
+        model, veh, geometry, entry = _model(args, veh, title)
         t = time.perf_counter()
         sol = simulate(model, args.speed, args.t1, args.y0, n_save=args.n_save)
         wall = time.perf_counter() - t
@@ -184,6 +195,7 @@ def cmd_simulate(args, veh, title) -> int:
     code = int(sol.result)
     rep = {
         "vehicle": title,
+        "model": entry.name,
         "geometry": geometry,
         "creep": args.creep,
         "speed_m_per_s": args.speed,
@@ -206,7 +218,7 @@ def cmd_simulate(args, veh, title) -> int:
                  speed=np.asarray(sol.speed), result=np.asarray(sol.result))
         rep["saved"] = args.out if args.out.endswith(".npz") else args.out + ".npz"
     if args.plot:
-        from .plot import time_history
+        from ..plot import time_history
 
         time_history(sol, title=f"{title}, {geometry}: V = {args.speed:g} m/s").savefig(args.plot, dpi=120)
         rep["plot"] = args.plot
@@ -216,7 +228,7 @@ def cmd_simulate(args, veh, title) -> int:
     else:
         mm = lambda x: "-" if x is None else f"{x:.4g} mm"  # noqa: E731
         print(f"jaxrail simulate — {title} at {args.speed:g} m/s for {args.t1:g} s from y0 = {1e3 * args.y0:g} mm")
-        print(f"  model:          first-order (52,8), {geometry}, {_describe(args, model)}")
+        print(f"  model:          {entry.words}, {geometry}, {_describe(args, entry, veh)}")
         print(f"  result:         {rep['motion']}")
         print(f"  amplitude:      {mm(rep['amplitude_mm'])} (half peak-to-peak of wheelset 1 over the last 30 % "
               "of the run)")
@@ -239,16 +251,16 @@ def cmd_bifurcation(args, veh, title) -> int:
     import jax.numpy as jnp
     import numpy as np
 
-    from .analysis.bifurcation import bifurcation_diagram
-    from .analysis.critical_speed import critical_speed_physical
-    from .analysis.linear_stability import linear_critical_speed
-    from .core.results import result_name
+    from ..analysis.bifurcation import bifurcation_diagram
+    from ..analysis.critical_speed import critical_speed_physical
+    from ..analysis.linear_stability import linear_critical_speed
+    from ..core.results import result_name
 
     progress = lambda text: print(text, file=sys.stderr, flush=True)  # noqa: E731
     start, stop, num = args.speeds
     speeds = np.linspace(start, stop, num)
     try:
-        model, veh, geometry = _model(args, veh)
+        model, veh, geometry, entry = _model(args, veh, title)
         y0_large = args.y0_large
         if y0_large is None and geometry != "circular profiles":
             y0_large = PROFILE_Y0_LARGE
@@ -263,7 +275,8 @@ def cmd_bifurcation(args, veh, title) -> int:
         progress(f"linear critical speeds in [{lo:g}, {hi:g}] m/s...")
         t = time.perf_counter()
         vc_model = float(linear_critical_speed(model, lo, hi))
-        vc_core = float(critical_speed_physical(veh))
+        # the linear core (54,23b) of a rigidly guided vehicle; a suspended vehicle has none
+        vc_core = float(critical_speed_physical(veh)) if entry.rigid else None
         progress(f"  done in {time.perf_counter() - t:.1f} s")
     except ValueError as err:
         return _refuse("bifurcation", err)
@@ -283,6 +296,7 @@ def cmd_bifurcation(args, veh, title) -> int:
     linear_words = {0.0: f"unstable at {lo:g} m/s", math.inf: f"none below {hi:g} m/s"}
     rep = {
         "vehicle": title,
+        "model": entry.name,
         "geometry": geometry,
         "creep": args.creep,
         "t1_s": args.t1,
@@ -303,7 +317,7 @@ def cmd_bifurcation(args, veh, title) -> int:
         "interval": fold,
         "resolution_m_per_s": res,
         "linear_critical_speed_model_m_per_s": _finite_or_none(vc_model),
-        "linear_critical_speed_core_m_per_s": _finite_or_none(vc_core),
+        "linear_critical_speed_core_m_per_s": None if vc_core is None else _finite_or_none(vc_core),
         "runs": 2 * num,
         "wall_seconds": wall,
     }
@@ -314,10 +328,10 @@ def cmd_bifurcation(args, veh, title) -> int:
                  offset_large=np.asarray(diag.offset_large), offset_small=np.asarray(diag.offset_small),
                  critical_speed=vnl, resolution=res, threshold=float(diag.threshold), y0_large=float(diag.y0_large),
                  y0_small=float(diag.y0_small), linear_critical_speed_model=vc_model,
-                 linear_critical_speed_core=vc_core)
+                 linear_critical_speed_core=math.nan if vc_core is None else vc_core)
         rep["saved"] = args.out if args.out.endswith(".npz") else args.out + ".npz"
     if args.plot:
-        from .plot import bifurcation
+        from ..plot import bifurcation
 
         bifurcation(diag, vc_core, title=f"{title}, {geometry}",
                     model_linear_speed=vc_model).savefig(args.plot, dpi=120)
@@ -327,7 +341,7 @@ def cmd_bifurcation(args, veh, title) -> int:
         print()
         return 0
     f = lambda x, w, p: f"{'-':>{w}s}" if not math.isfinite(x) else f"{x:{w}.{p}f}"  # noqa: E731
-    print(f"jaxrail bifurcation — {title}, first-order (52,8), {geometry}, {_describe(args, model)}")
+    print(f"jaxrail bifurcation — {title}, {entry.words}, {geometry}, {_describe(args, entry, veh)}")
     print(f"  {2 * num} runs of {args.t1:g} s from y0 = {y_l:g} mm (large) and {y_s:g} mm (small)")
     print("  amplitude: half peak-to-peak of wheelset 1 over the last quarter of a run; decay: its ratio to the "
           "quarter before")
@@ -343,39 +357,42 @@ def cmd_bifurcation(args, veh, title) -> int:
     print(f"  nonlinear critical speed V_nl (lowest speed with a sustained cycle): {head}{fold}; resolution "
           f"{res:.3g} m/s")
     words = lambda v: linear_words.get(v, f"{v:.4g} m/s")  # noqa: E731
-    print(f"  linear critical speed: {words(vc_model)} (the model linearized), {words(vc_core)} (linear core, "
-          "54,23b)")
+    core = "" if vc_core is None else f", {words(vc_core)} (linear core, 54,23b)"
+    print(f"  linear critical speed: {words(vc_model)} (the model linearized){core}")
     for key in ("saved", "plot"):
         if key in rep:
             print(f"  {key}: {rep[key]}")
     return 0
 
 
-def add_parsers(sub, vehicle_args, vehicle_from_args) -> None:
-    """Add ``simulate`` and ``bifurcation`` to the subparsers ``sub`` of :func:`jaxrail.cli.build_parser`.
+def _simulate(args) -> int:
+    return cmd_simulate(args, *vehicle_from_args(args, "simulate", examples_of()))
 
-    ``vehicle_args(parser)`` adds VEHICLE.toml / ``--example`` / ``--json``; ``vehicle_from_args(args, command)``
-    returns ``(vehicle, title)`` or exits with a message.
-    """
 
-    def run(fn, name):
-        return lambda args: fn(args, *vehicle_from_args(args, name))
+def _bifurcation(args) -> int:
+    return cmd_bifurcation(args, *vehicle_from_args(args, "bifurcation", examples_of()))
+
+
+def add_parsers(sub) -> None:
+    """Add ``simulate`` and ``bifurcation`` to the subparsers ``sub`` of :func:`jaxrail.cli.build_parser`."""
 
     def model_args(p):
-        vehicle_args(p)
+        vehicle_args(p, examples_of())
+        model_arg(p)
         p.add_argument("--profiles", nargs=2, metavar=("WHEEL", "RAIL"),
                        help="real wheel and rail profiles (built-in names such as S1002 UIC60, or files) instead of "
                             "the vehicle's circular ones; default: the vehicle file's [profiles], if any")
-        p.add_argument("--inclination", type=_inclination, metavar="SLOPE",
+        p.add_argument("--inclination", type=inclination, metavar="SLOPE",
                        help="rail inclination with --profiles, e.g. 1:40 (default), 1:20 or 0")
         p.add_argument("--creep", default="chartet", choices=tuple(CREEP_LAWS), metavar="LAW",
                        help="creep-force law, with the vehicle's friction: " + ", ".join(CREEP_LAWS)
                             + " (default chartet, the report's (46,19))")
 
     sim = sub.add_parser(
-        "simulate", help="one run of the nonlinear first-order model (52,8) in the time domain",
-        description="One run of the first-order nonlinear model (52,8) from a lateral offset: result, limit-cycle "
-                    "amplitude, max Y/Q, flange contact.",
+        "simulate", help="one run of a nonlinear vehicle model (default first-order (52,8)) in the time domain",
+        description="One run of a nonlinear vehicle model (--model; default the first-order model (52,8) of a "
+                    "rigidly guided vehicle) from a lateral offset: result, limit-cycle amplitude, max Y/Q, flange "
+                    "contact.",
         epilog="Exit status: 0 when the run ends ok or with Nadal's Y/Q limit exceeded (a derailment risk, "
                "reported); 1 when a wheelset derailed or the solver failed; 2 for a bad argument.")
     model_args(sim)
@@ -386,11 +403,12 @@ def add_parsers(sub, vehicle_args, vehicle_from_args) -> None:
     sim.add_argument("--n-save", type=_n_save, metavar="N", default=501, help="saved time points (default 501)")
     sim.add_argument("--plot", metavar="FILE.png", help="write the time history (lateral shifts, yaw, acceleration)")
     sim.add_argument("--out", metavar="FILE.npz", help="save ts, states, y, YQ, lateral_acceleration, speed")
-    sim.set_defaults(func=run(cmd_simulate, "simulate"))
+    sim.set_defaults(func=_simulate)
 
     bif = sub.add_parser(
         "bifurcation", help="limit-cycle amplitude against speed: the nonlinear critical speed",
-        description="Bifurcation diagram of the first-order model (52,8): at each speed one run from a large and "
+        description="Bifurcation diagram of a nonlinear vehicle model (--model; default the first-order model "
+                    "(52,8) of a rigidly guided vehicle): at each speed one run from a large and "
                     "one from a small lateral offset, all in one compiled ensemble; the nonlinear critical speed "
                     "V_nl is the lowest speed whose large-offset run sustains a hunting cycle.",
         epilog="Exit status: 0 when the diagram is computed (runs that derail or fail are marked in the table); "
@@ -410,4 +428,4 @@ def add_parsers(sub, vehicle_args, vehicle_from_args) -> None:
     bif.add_argument("--plot", metavar="FILE.png", help="write the bifurcation diagram")
     bif.add_argument("--out", metavar="FILE.npz",
                      help="save speeds, amplitudes, decay, result codes and the critical speeds")
-    bif.set_defaults(func=run(cmd_bifurcation, "bifurcation"))
+    bif.set_defaults(func=_bifurcation)
