@@ -22,6 +22,7 @@ def test_suspension_map_file_plot_and_table(tmp_path, capsys):
     assert rep["points"] == 4 and rep["failed"] == 0 and rep["unit"] == "m/s"
     res = jr.load_sweep(str(out))
     assert list(res.axes) == ["vehicle.primary_longitudinal_stiffness", "vehicle.yaw_damper_rate"]
+    assert res.meta["function"] == "linear_critical_speed"
     # the nominal corner is the coach itself (the table gives 2 decimals)
     assert res.values[0, 0] == pytest.approx(VC0, abs=0.01)
     # more yaw damping, a higher critical speed at the nominal stiffness (measured 174.6 -> 199.8 m/s)

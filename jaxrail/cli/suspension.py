@@ -89,7 +89,9 @@ def _critical_speed_on(v_min: float, v_max: float, n_scan: int):
 
     from ..analysis.linear_stability import linear_critical_speed
 
-    return functools.partial(linear_critical_speed, v_min=float(v_min), v_max=float(v_max), n_scan=int(n_scan))
+    speed = functools.partial(linear_critical_speed, v_min=float(v_min), v_max=float(v_max), n_scan=int(n_scan))
+    speed.__name__ = linear_critical_speed.__name__  # how a sweep's result names its function
+    return speed
 
 
 def _setup(args, cmd):
