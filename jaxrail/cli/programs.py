@@ -1,11 +1,11 @@
-"""The command line's own compiled programs, kept on disk by :class:`jaxrail.core.cache.stored_jit` so that a
+"""The command line's own compiled programs, kept on disk by :class:`jaxrail.core.runtime.stored_jit` so that a
 repeated command skips tracing. This module imports JAX: the commands import it when they run, never for
 ``--help``."""
 
 from __future__ import annotations
 
 from ..analysis.critical_speed import critical_mode
-from ..core.cache import stored_jit
+from ..core.runtime import stored_jit
 from ..models.dimensionless import dimensionless
 
 __all__ = ["critical_speed_report"]

@@ -83,7 +83,7 @@ def _critical_speed_on(v_min: float, v_max: float, n_scan: int):
     A command builds it once and passes the same function to each of its studies (the sweep, the tuning's value and
     gradient programs, the root find): each traces it, and the solver inside it (a stored program of
     :mod:`jaxrail.analysis.linear_stability`) is traced once and reused. It is a ``functools.partial`` of the public
-    function, so that the studies' own programs can be stored on disk (:class:`jaxrail.core.cache.stored_jit`).
+    function, so that the studies' own programs can be stored on disk (:class:`jaxrail.core.runtime.stored_jit`).
     """
     import functools
 
