@@ -58,9 +58,9 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..core._custom_types import Array, ArrayLike
-from ..core.checks import as_array, host, require
+from ..core.checks import as_array
 from ..vehicle import GRAVITY
-from ..vehicle.bogie import BOGIE_FIELDS, BogieVehicle
+from ..vehicle.bogie import BogieVehicle
 from . import wheel_rail as wr
 from .base import Diagnostics, SolverArgs, as_solver_args, require_start, within_rails
 from .frame import flange_force
@@ -280,14 +280,3 @@ class BogieModel(AbstractWheelRailModel):
         nb, n = self.n_bogies, self.n_axles
         yaws = jnp.concatenate([state[2:3], state[3 + nb:3 + 2 * nb], state[3 + 2 * nb + n:self.n_coordinates]])
         return within_rails(self, state, (jnp.ones(()), jnp.zeros(())), yaws=yaws)
-
-    def check_vehicle(self) -> None:
-        """Concrete validation of every element (also of a batched model): each rule of BOGIE_FIELDS."""
-        veh = host(self.vehicle)
-        for name, (unit, _, rule) in BOGIE_FIELDS.items():
-            x = getattr(veh, name)
-            if rule == "+":
-                require(x > 0, f"{name} must be > 0 everywhere [{unit}]", got=x)
-            elif rule == "0+":
-                require(x >= 0, f"{name} must be >= 0 everywhere [{unit}]", got=x)
-        require(veh.rho0_wheel > veh.rho0, "rho0_wheel must exceed rho0 (conformal hollow tread)")

@@ -11,15 +11,12 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-import numpy as np
-
 from ..core._custom_types import Array
-from ..core.checks import host, require
 from ..vehicle import GRAVITY, frame_inertias
 from . import wheel_rail as wr
 
 __all__ = ["frame_mass_matrix", "frame_deflections", "frame_potential", "deadband", "flange_force",
-           "track_potential", "constrained_gradient", "check_frame"]
+           "track_potential", "constrained_gradient"]
 
 
 def frame_mass_matrix(vehicle) -> Array:
@@ -90,21 +87,3 @@ def constrained_gradient(potential, deflections, q, kinematics: wr.AxleKinematic
     Uq, Uw, Uphi, Uy = jax.grad(potential, argnums=(0, 1, 2, 3))(q, k.heave, k.roll, k.y)
     Rq, Rw, Rphi = jax.vjp(deflections, q, k.heave, k.roll)[1](damper_forces)
     return Uq + Rq, (Uw + Rw) * k.dw_dv + (Uphi + Rphi) * k.dphi_dv - Uy
-
-
-def check_frame(vehicle, flexible_track: bool = False) -> None:
-    """Raise ``ValueError`` for a physically impossible :class:`jaxrail.Vehicle` frame (concrete values, every
-    element of a batched vehicle): masses, inertias, stiffnesses, lengths and loads > 0, dampers >= 0, a hollow
-    tread (``rho0_wheel > rho0``), and a rigid track unless the model carries the track deflections."""
-    veh = host(vehicle)
-    for name in ("body_mass", "body_roll_inertia", "body_yaw_inertia", "body_pitch_inertia", "wheelset_mass",
-                 "wheelset_yaw_inertia", "spring_rate", "suspension_half_track", "contact_half_distance",
-                 "rolling_radius", "rho0", "wheel_loads", "track_lateral_stiffness", "young_modulus"):
-        x = getattr(veh, name)
-        require(x > 0, f"{name} must be > 0 everywhere (SI units): a negative or zero stiffness, mass or load "
-                "is not physical", got=x)
-    require(veh.damper_rate >= 0, "damper_rate must be >= 0 [N s/m]", got=veh.damper_rate)
-    require(veh.rho0_wheel > veh.rho0, "rho0_wheel must exceed rho0 (conformal hollow tread)")
-    if not flexible_track:
-        require(np.isinf(veh.track_lateral_stiffness), "flexible_track=False needs track_lateral_stiffness = "
-                "inf; build the model with flexible_track=True", got=veh.track_lateral_stiffness)

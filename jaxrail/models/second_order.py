@@ -384,9 +384,9 @@ class SecondOrderModel(AbstractRigidFrameModel):
         """Finite, wheelsets within 10 mm beyond the flange clearance, frame yaw below 0.05 rad."""
         return within_rails(self, y, (jnp.ones(()), jnp.zeros(())), yaws=y[3])
 
-    def check_vehicle(self) -> None:
-        """Raise ``ValueError`` for physically impossible parameters (those of :meth:`FirstOrderModel.check`)."""
-        super().check_vehicle()
+    def check_options(self) -> None:
+        """The torques and the buffer force must be finite, besides the rigid frame's rule."""
+        super().check_options()
         if not callable(self.torque):
             require(jnp.all(jnp.isfinite(self.torque)), "SecondOrderModel: torque must be finite [N m]",
                     got=self.torque)

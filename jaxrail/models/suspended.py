@@ -53,15 +53,14 @@ import jax
 import jax.numpy as jnp
 
 from ..core._custom_types import Array, ArrayLike
-from ..core.checks import as_array, host, is_concrete, require
+from ..core.checks import as_array, is_concrete
 from ..geometry.wheelset import CircularGeometry
 from ..vehicle import GRAVITY, SuspendedVehicle
 from ..vehicle.bogie import BogieVehicle
 from . import wheel_rail as wr
 from .base import Diagnostics, SolverArgs, as_solver_args, require_start, within_rails
 from .bogie import BogieModel
-from .frame import (check_frame, constrained_gradient, flange_force, frame_deflections, frame_mass_matrix,
-                    frame_potential)
+from .frame import constrained_gradient, flange_force, frame_deflections, frame_mass_matrix, frame_potential
 from .wheel_rail_model import AbstractWheelRailModel
 
 __all__ = ["SuspendedModel"]
@@ -280,12 +279,3 @@ class SuspendedModel(AbstractWheelRailModel, metaclass=_ByVehicle):
         n = self.n_axles
         yaws = jnp.concatenate([state[2:3], state[2] + state[5 + n:5 + 2 * n]])
         return within_rails(self, state, (jnp.ones(()), jnp.zeros(())), yaws=yaws)
-
-    def check_vehicle(self) -> None:
-        """Raise ``ValueError`` for physically impossible parameters (every element of a batched model)."""
-        check_frame(self.vehicle.frame)
-        sv = host(self.vehicle)
-        for name in ("primary_longitudinal_stiffness", "primary_lateral_stiffness", "primary_longitudinal_damping",
-                     "primary_lateral_damping"):
-            require(getattr(sv, name) >= 0, f"{name} must be >= 0 everywhere (SI units)", got=getattr(sv, name))
-        require(sv.primary_half_spacing > 0, "primary_half_spacing must be > 0 [m]", got=sv.primary_half_spacing)

@@ -22,10 +22,10 @@ from ..core._custom_types import Array, ArrayLike
 from ..core.checks import as_array, host, is_concrete, require
 from ..geometry.wheelset import AbstractWheelsetGeometry, CircularGeometry
 from ..track import PerfectTrack
-from ..vehicle import Vehicle
+from ..vehicle import Vehicle, check_vehicle
 from . import wheel_rail as wr
 from .base import AbstractVehicleModel, SolverArgs
-from .frame import check_frame, frame_potential, track_potential
+from .frame import frame_potential, track_potential
 
 __all__ = ["AbstractWheelRailModel", "AbstractRigidFrameModel", "PATCHES"]
 
@@ -159,15 +159,17 @@ class AbstractWheelRailModel(AbstractVehicleModel):
 
     def check(self) -> None:
         """Raise ``ValueError`` for physically impossible parameters (concrete values, every element of a batched
-        model; a no-op when traced)."""
+        model; a no-op when traced): the vehicle's field table and preconditions
+        (:func:`jaxrail.vehicle.check_vehicle`), the flange spring and the model's own options
+        (:meth:`check_options`)."""
         if not is_concrete(self):
             return
         require(host(self.flange_stiffness) >= 0, "flange_stiffness must be >= 0 [N/m]", got=self.flange_stiffness)
-        self.check_vehicle()
+        check_vehicle(self.vehicle)
+        self.check_options()
 
-    @abc.abstractmethod
-    def check_vehicle(self) -> None:
-        """Concrete validation of the vehicle's fields (called by :meth:`check`)."""
+    def check_options(self) -> None:
+        """Concrete checks of a model's own options beyond the vehicle's (none here)."""
 
 
 class AbstractRigidFrameModel(AbstractWheelRailModel):
@@ -225,6 +227,9 @@ class AbstractRigidFrameModel(AbstractWheelRailModel):
             U = U + track_potential(self.vehicle.track_lateral_stiffness, d)
         return U
 
-    def check_vehicle(self) -> None:
-        """Raise ``ValueError`` for a physically impossible frame (:func:`jaxrail.models.frame.check_frame`)."""
-        check_frame(self.vehicle, self.flexible_track)
+    def check_options(self) -> None:
+        """A rigid-track model (``flexible_track=False``) needs ``track_lateral_stiffness = inf``."""
+        if not self.flexible_track:
+            cr = host(self.vehicle.track_lateral_stiffness)
+            require(np.isinf(cr), "flexible_track=False needs track_lateral_stiffness = inf; build the model with "
+                    "flexible_track=True", got=cr)
