@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import jaxrail as jr
-from jaxrail.analysis.simulation import _checks_as_nan
+from jaxrail.core.runtime import checks_as_nan
 
 V = 30.0
 RTOL, ATOL = 1e-8, 1e-12
@@ -25,7 +25,7 @@ def _energy_run(model, y0, t1):
     """States, ``T + U`` and the non-conservative work ``W`` on 11 points of ``[0, t1]``; ``d(T+U)/dT`` and the
     power at the start (the pointwise identity), the centred state's energy and whether the solve succeeded.
     Traced with equinox's checks as NaN (no host callbacks), so that JAX's persistent cache keeps the program."""
-    with _checks_as_nan():
+    with checks_as_nan():
         return _energy_run_jit(model, y0, jnp.asarray(t1, dtype=float))  # t1 traced: one program for every length
 
 
