@@ -84,7 +84,7 @@ def test_energy_conserved_without_damping_and_creep():
     drifts = []
     for rtol in (1e-6, 1e-8):
         sol = jr.simulate(model, speed=30.0, t1=5.0, y0_lateral=0.008, rtol=rtol, atol=1e-3 * rtol)
-        assert int(sol.result) == jr.SimulationResult.NADAL or int(sol.result) == jr.SimulationResult.OK
+        assert int(sol.result) in (jr.RESULT.nadal, jr.RESULT.ok)
         args = model.solver_args(30.0)
         E = jax.vmap(lambda y: model.energy(0.0, y, args))(sol.states)
         drifts.append(float(jnp.max(jnp.abs(E - E[0])) / E[0]))
