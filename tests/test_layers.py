@@ -169,3 +169,19 @@ def test_suspended_model_does_not_branch_on_the_vehicle_type():
     branches = [ast.unparse(n) for n in ast.walk(cls) if isinstance(n, ast.Call) and isinstance(n.func, ast.Name)
                 and n.func.id == "isinstance" and "Bogie" in ast.unparse(n)]
     assert not branches, branches
+
+
+@pytest.mark.parametrize("name", sorted(m for m in MODULES if m.startswith("jaxrail.profiles")))
+def test_profiles_import_nothing_from_geometry(name):
+    """profiles/ sits below geometry/ on its floor: the contact geometry is computed from profiles, so the profiles
+    cannot use it (``jr.load_vehicle``, which needs both, lives in ``jaxrail/geometry/vehicle_files.py``)."""
+    bad = sorted(t for t in _imports(MODULES[name]) if not t.startswith(("jaxrail.core", "jaxrail.vehicle",
+                                                                          "jaxrail.profiles")))
+    assert not bad, f"{name} imports {bad}: profiles/ may use only core/, vehicle/ and itself"
+
+
+def test_load_vehicle_is_the_geometry_floors():
+    import jaxrail as jr
+    from jaxrail.geometry import vehicle_files
+
+    assert jr.load_vehicle is vehicle_files.load_vehicle

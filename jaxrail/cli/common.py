@@ -102,3 +102,10 @@ def inclination(text):
         return float(t)
     except (ValueError, ZeroDivisionError):
         raise argparse.ArgumentTypeError(f"{text!r}: give it as 1:40, 1/40, 0.025 or 0") from None
+
+
+def print_outputs(report: dict, indent: str = "  ") -> None:
+    """Print the files a command wrote: the ``saved`` result and the ``plot`` of its ``report``, where present."""
+    for key in ("saved", "plot"):
+        if key in report:
+            print(f"{indent}{key}: {report[key]}")

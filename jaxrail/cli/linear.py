@@ -8,7 +8,7 @@ import json
 import math
 import sys
 
-from .common import parse_axis, vehicle_args, vehicle_from_args
+from .common import parse_axis, print_outputs, vehicle_args, vehicle_from_args
 
 __all__ = ["add_parsers"]
 
@@ -167,9 +167,7 @@ def _cmd_sweep(args) -> int:
         (name, x), = res.axes.items()
         for xi, vi, st in zip(x, V, res.status):
             print(f"  {name} = {xi:<12.6g} V_c = {vi:.6g}" + ("" if st == 0 else "  (failed)"))
-    for key in ("saved", "plot"):
-        if key in summary:
-            print(f"  {key}: {summary[key]}")
+    print_outputs(summary)
     return 0
 
 
@@ -244,9 +242,7 @@ def _cmd_design(args) -> int:
         print(f"  {n:20s} {a:14.6g} {b:14.6g}")
     print(f"  {'critical speed ' + unit:20s} {V0:14.8g} {V1:14.8g}")
     print(f"  {hist.message}")
-    for key in ("saved", "plot"):
-        if key in rep:
-            print(f"  {key}: {rep[key]}")
+    print_outputs(rep)
     return 0
 
 

@@ -25,7 +25,7 @@ import sys
 import time
 
 from .registry import examples_of, model_class, select
-from .common import inclination, model_arg, vehicle_args, vehicle_from_args
+from .common import inclination, model_arg, print_outputs, vehicle_args, vehicle_from_args
 
 __all__ = ["CREEP_LAWS", "TABLE_HALF_WIDTH", "PROFILE_FLANGE_CLEARANCE", "PROFILE_Y0_LARGE", "cmd_simulate",
            "cmd_bifurcation", "add_parsers"]
@@ -238,9 +238,7 @@ def cmd_simulate(args, veh, title) -> int:
         print(f"  flange contact: {'yes' if rep['flange_contact'] else 'no'} "
               f"(flange spring beyond {rep['flange_clearance_mm']:g} mm{where})")
         print(f"  steps:          {rep['steps']} in {wall:.1f} s")
-        for key in ("saved", "plot"):
-            if key in rep:
-                print(f"  {key}: {rep[key]}")
+        print_outputs(rep)
     ok = code in (RESULT.ok, RESULT.nadal)
     if not ok:
         print(f"jaxrail simulate: the run {rep['result']}: exit status 1", file=sys.stderr)
@@ -359,9 +357,7 @@ def cmd_bifurcation(args, veh, title) -> int:
     words = lambda v: linear_words.get(v, f"{v:.4g} m/s")  # noqa: E731
     core = "" if vc_core is None else f", {words(vc_core)} (linear core, 54,23b)"
     print(f"  linear critical speed: {words(vc_model)} (the model linearized){core}")
-    for key in ("saved", "plot"):
-        if key in rep:
-            print(f"  {key}: {rep[key]}")
+    print_outputs(rep)
     return 0
 
 

@@ -25,7 +25,7 @@ import math
 import sys
 
 from .registry import examples_of, model_class, select
-from .common import load_vehicle_file, model_arg, parse_axis, refuse, vehicle_args
+from .common import load_vehicle_file, model_arg, parse_axis, print_outputs, refuse, vehicle_args
 
 __all__ = ["SUSPENDED_MODELS", "SUSPENDED_EXAMPLES", "DEFAULT_AXES", "add_parsers"]
 
@@ -156,9 +156,7 @@ def _cmd_map(args) -> int:
                                           for j in range(len(y))))
     print(f"  ^ {nx}")
     print(f"  {rep['points']} points in {rep['wall_seconds']:.1f} s; failed: {rep['failed']}")
-    for key in ("saved", "plot"):
-        if key in rep:
-            print(f"  {key}: {rep[key]}")
+    print_outputs(rep)
     return 0
 
 
