@@ -9,6 +9,24 @@ import pytest
 
 jax.config.update("jax_numpy_dtype_promotion", "strict")
 
+# the test files that take longest (about 10-50 s each on the 2-core machine, warm; several times that on an empty
+# compilation cache), longest first: the two workers take whole files in collection order (pyproject.toml:
+# --dist loadfile --no-loadscope-reorder), so these start first and the many short files fill in at the end,
+# instead of a worker finishing alone on a notebook
+_LONG_FIRST = (
+    "test_readme.py", "test_model_contract.py", "test_conicity.py", "test_second_order.py", "test_design.py",
+    "test_stability_notebook.py", "test_readme_commands.py", "test_suspension_notebook.py", "test_startup.py",
+    "test_first_order.py", "test_sweep.py", "test_critical_speed.py", "test_geometry_notebook.py",
+    "test_suspension_design.py", "test_cli_suspension.py", "test_geometry.py", "test_nonlinear_hunting_notebook.py",
+    "test_cli_nonlinear.py", "test_study_cli.py", "test_suspended.py", "test_simulate.py", "test_contact_laws.py",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Order the test files longest first (:data:`_LONG_FIRST`); the tests of a file keep their order."""
+    rank = {name: i for i, name in enumerate(_LONG_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))
+
 
 # resident memory [bytes] above which a test worker drops its compiled programs between two tests of a module:
 # a loaded CPU program of the contact solver or a vehicle model takes 0.1-0.3 GB, so a module that builds many keeps
