@@ -36,7 +36,7 @@ def test_free_wheelset_on_a_cone_runs_at_klingels_frequency(cone_geometry, nomin
 
     Tolerance 0.2 %: at 2 m/s the creep forces are stiff but finite, and the circular rail head adds a small
     gravitational stiffness; both move the frequency by about 0.1 %. A model that took ``l0`` from the vehicle's
-    ``contact_half_distance`` = 0.70 m would be 3.4 % off."""
+    ``contact_half_distance`` = 0.70 m is 3.5 % off."""
     g0 = np.asarray(cone_geometry(jnp.zeros(())))
     r0, l0 = 0.5 * (g0[4] + g0[5]), 0.5 * (g0[6] + g0[7])
     veh = jr.examples.two_axle_elastic(primary_longitudinal_stiffness=0.0, primary_lateral_stiffness=0.0,
