@@ -194,17 +194,18 @@ class AbstractVehicleModel(eqx.Module):
 
         Pure (vmappable); :func:`jaxrail.simulate` and :func:`jaxrail.ensemble` refuse a start that is not.
         """
-        return within_rails(self, y, SolverArgs(jnp.ones(()), jnp.zeros(())))
+        return within_rails(self, y)
 
     def check(self) -> None:
         """Raise ``ValueError`` for physically impossible parameters (concrete values; a no-op when traced)."""
 
 
-def within_rails(model: AbstractVehicleModel, y, args, yaws=None) -> Array:
+def within_rails(model: AbstractVehicleModel, y, args=None, yaws=None) -> Array:
     """Whether the state ``y`` is finite with every wheelset within :data:`START_MARGIN` beyond the flange
     clearance, its shifts taken by ``model.lateral_shifts`` at ``T = 0`` with ``args`` (a :class:`SolverArgs` or
-    ``(V0, a)`` where a model's shifts need no more), and every entry of ``yaws`` [rad] (optional) below
-    :data:`START_YAW_LIMIT`. Pure (vmappable)."""
+    ``(V0, a)``; default a unit speed, enough where a model's shifts need no more), and every entry of ``yaws``
+    [rad] (optional) below :data:`START_YAW_LIMIT`. Pure (vmappable)."""
+    args = SolverArgs(jnp.ones(()), jnp.zeros(())) if args is None else args
     shifts = model.lateral_shifts(jnp.zeros(()), jnp.where(jnp.isfinite(y), y, 0.0), args)
     ok = jnp.all(jnp.isfinite(y)) & jnp.all(jnp.abs(shifts) < model.flange_clearance + START_MARGIN)
     return ok if yaws is None else ok & jnp.all(jnp.abs(yaws) < START_YAW_LIMIT)

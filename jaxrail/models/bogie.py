@@ -62,7 +62,7 @@ from ..core.checks import as_array
 from ..vehicle import GRAVITY
 from ..vehicle.bogie import BogieVehicle
 from . import wheel_rail as wr
-from .base import Diagnostics, SolverArgs, as_solver_args, require_start, within_rails
+from .base import Diagnostics, as_solver_args, require_start, within_rails
 from .frame import flange_force
 from .wheel_rail_model import AbstractWheelRailModel
 
@@ -236,10 +236,6 @@ class BogieModel(AbstractWheelRailModel):
                                    yaw=psiw, rolling_radius=veh.rolling_radius)
         return Qdd, dF, diag
 
-    def solver_args(self, speed, acceleration=0.0) -> SolverArgs:
-        """The :class:`SolverArgs` with Kalker's coefficients of the creep patch (the mass matrix is diagonal)."""
-        return super().solver_args(speed, acceleration)
-
     def vector_field(self, t, state, args) -> Array:
         """``dy/dT = (dQ/dT, Q'', dF/dT)`` of Lagrange's equations and the yaw dampers (module docstring) [SI]."""
         args = as_solver_args(args)
@@ -279,4 +275,4 @@ class BogieModel(AbstractWheelRailModel):
         """Finite, wheelsets within 10 mm beyond the flange clearance, every yaw below 0.05 rad."""
         nb, n = self.n_bogies, self.n_axles
         yaws = jnp.concatenate([state[2:3], state[3 + nb:3 + 2 * nb], state[3 + 2 * nb + n:self.n_coordinates]])
-        return within_rails(self, state, (jnp.ones(()), jnp.zeros(())), yaws=yaws)
+        return within_rails(self, state, yaws=yaws)

@@ -249,4 +249,4 @@ class FirstOrderModel(AbstractRigidFrameModel):
 
     def is_possible_state(self, state) -> Array:
         """Finite, wheelsets within 10 mm beyond the flange clearance, and frame yaw below 0.05 rad."""
-        return within_rails(self, state, (jnp.ones(()), jnp.zeros(())), yaws=state[2])
+        return within_rails(self, state, yaws=state[2])

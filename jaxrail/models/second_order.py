@@ -34,7 +34,7 @@ from ..core._custom_types import Array, ArrayLike
 from ..core.checks import as_array, require
 from ..vehicle import Vehicle
 from . import wheel_rail as wr
-from .base import Diagnostics, SolverArgs, as_solver_args, require_start, within_rails
+from .base import Diagnostics, as_solver_args, require_start, within_rails
 from .frame import frame_deflections
 from .second_order_forces import contact_forces, generalized_forces, slip_velocities, track_rates
 from .wheel_rail_model import AbstractRigidFrameModel
@@ -324,11 +324,6 @@ class SecondOrderModel(AbstractRigidFrameModel):
             powers = dict(powers, traction=jnp.zeros(()))
         return qdd, L, powers, wheel, dd
 
-    def solver_args(self, speed, acceleration=0.0) -> SolverArgs:
-        """The :class:`SolverArgs`: the reference motion and Kalker's coefficients of the creep patch, computed once
-        per solve rather than at every evaluation (a pair ``(V0, dV/dT)`` also works)."""
-        return super().solver_args(speed, acceleration)
-
     def _at(self, t, y, args):
         args = as_solver_args(args)
         q, qd = self.coordinates(t, y, args)
@@ -382,7 +377,7 @@ class SecondOrderModel(AbstractRigidFrameModel):
 
     def is_possible_state(self, y) -> Array:
         """Finite, wheelsets within 10 mm beyond the flange clearance, frame yaw below 0.05 rad."""
-        return within_rails(self, y, (jnp.ones(()), jnp.zeros(())), yaws=y[3])
+        return within_rails(self, y, yaws=y[3])
 
     def check_options(self) -> None:
         """The torques and the buffer force must be finite, besides the rigid frame's rule."""

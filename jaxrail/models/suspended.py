@@ -278,4 +278,4 @@ class SuspendedModel(AbstractWheelRailModel, metaclass=_ByVehicle):
         """Finite, wheelsets within 10 mm beyond the flange clearance, frame and wheelset yaw below 0.05 rad."""
         n = self.n_axles
         yaws = jnp.concatenate([state[2:3], state[2] + state[5 + n:5 + 2 * n]])
-        return within_rails(self, state, (jnp.ones(()), jnp.zeros(())), yaws=yaws)
+        return within_rails(self, state, yaws=yaws)

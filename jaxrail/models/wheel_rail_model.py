@@ -204,10 +204,7 @@ class AbstractRigidFrameModel(AbstractWheelRailModel):
         self.flexible_track = bool(flexible_track)
 
     def __check_init__(self):
-        if not self.flexible_track:
-            require(jnp.isinf(self.vehicle.track_lateral_stiffness), f"{type(self).__name__}: flexible_track=False "
-                    "needs a rigid track (track_lateral_stiffness = inf); pass flexible_track=True for a finite "
-                    "track_lateral_stiffness", got=self.vehicle.track_lateral_stiffness)
+        self.check_options()
 
     @staticmethod
     def contact_data(vehicle):
@@ -228,8 +225,9 @@ class AbstractRigidFrameModel(AbstractWheelRailModel):
         return U
 
     def check_options(self) -> None:
-        """A rigid-track model (``flexible_track=False``) needs ``track_lateral_stiffness = inf``."""
+        """A rigid-track model (``flexible_track=False``) needs ``track_lateral_stiffness = inf`` (checked at
+        construction and by :meth:`check`; skipped when traced)."""
         if not self.flexible_track:
-            cr = host(self.vehicle.track_lateral_stiffness)
-            require(np.isinf(cr), "flexible_track=False needs track_lateral_stiffness = inf; build the model with "
-                    "flexible_track=True", got=cr)
+            require(jnp.isinf(self.vehicle.track_lateral_stiffness), f"{type(self).__name__}: flexible_track=False "
+                    "needs a rigid track (track_lateral_stiffness = inf); pass flexible_track=True for a finite "
+                    "track_lateral_stiffness", got=self.vehicle.track_lateral_stiffness)
