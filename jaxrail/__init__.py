@@ -79,6 +79,10 @@ from .vehicle import BogieVehicle as BogieVehicle  # noqa: E402
 from .geometry import TabulatedGeometry as TabulatedGeometry  # noqa: E402
 from .analysis.linear_stability import linearize as linearize  # noqa: E402
 from .analysis.linear_stability import linear_critical_speed as linear_critical_speed  # noqa: E402
+from .analysis.linear_stability import linear_critical_mode as linear_critical_mode  # noqa: E402
+from .analysis.linear_stability import LinearCriticalMode as LinearCriticalMode  # noqa: E402
+from .analysis.linear_stability import speed_terms as speed_terms  # noqa: E402
+from .analysis.hopf import SpeedTerms as SpeedTerms  # noqa: E402
 from .models import AbstractVehicleModel as AbstractVehicleModel  # noqa: E402
 from .models import Diagnostics as Diagnostics  # noqa: E402
 from .models import AbstractWheelRailModel as AbstractWheelRailModel  # noqa: E402

@@ -54,7 +54,8 @@ def test_xla_flags_added_unless_set_or_turned_off(monkeypatch):
     assert os.environ["XLA_FLAGS"].split() == ["--xla_force_host_platform_device_count=4", *xla.CPU_FLAGS]
     assert xla.apply_xla_defaults() == ()  # idempotent
     monkeypatch.setenv("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=true")  # the user's own setting is kept
-    assert xla.apply_xla_defaults() == () and os.environ["XLA_FLAGS"] == "--xla_cpu_use_fusion_emitters=true"
+    assert xla.apply_xla_defaults() == xla.CPU_FLAGS[1:]
+    assert os.environ["XLA_FLAGS"].split() == ["--xla_cpu_use_fusion_emitters=true", *xla.CPU_FLAGS[1:]]
     monkeypatch.delenv("XLA_FLAGS")
     for off in ("off", "0", "NO"):
         monkeypatch.setenv("JAXRAIL_XLA_DEFAULTS", off)
@@ -68,7 +69,8 @@ def test_import_jaxrail_sets_the_xla_flags_before_the_backend_starts():
     env = {k: v for k, v in os.environ.items() if k not in ("XLA_FLAGS", "JAXRAIL_XLA_DEFAULTS")}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.split() == ["--xla_cpu_use_fusion_emitters=false"]
+    assert out.stdout.split() == ["--xla_cpu_use_fusion_emitters=false",
+                                  "--xla_cpu_enable_concurrency_optimized_scheduler=false"]
 
 
 def test_unwritable_cache_directory_is_skipped(tmp_path):

@@ -69,7 +69,10 @@ def setup() -> None:
 # XLA flags
 
 XLA_ENV = "JAXRAIL_XLA_DEFAULTS"  #: environment variable that turns jaxrail's XLA flags off (``off``/``0``)
-CPU_FLAGS = ("--xla_cpu_use_fusion_emitters=false",)  #: the flags ``import jaxrail`` adds to ``XLA_FLAGS``
+#: the flags ``import jaxrail`` adds to ``XLA_FLAGS``: XLA's element-wise CPU emitters (faster compilation), and its
+#: plain scheduler, which does not reorder independent LAPACK calls to run at once (jaxlib's batched LAPACK kernels
+#: share the CPU thread pool, and two of them at once can wait on each other forever)
+CPU_FLAGS = ("--xla_cpu_use_fusion_emitters=false", "--xla_cpu_enable_concurrency_optimized_scheduler=false")
 
 
 def apply_xla_defaults() -> tuple[str, ...]:

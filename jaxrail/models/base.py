@@ -26,6 +26,7 @@ positive toward the left rail (the contact-geometry convention of :mod:`jaxrail.
 from __future__ import annotations
 
 import abc
+from typing import ClassVar
 
 import equinox as eqx
 import jax.numpy as jnp
@@ -139,6 +140,12 @@ class AbstractVehicleModel(eqx.Module):
     def lateral_indices(self) -> tuple[int, ...]:
         """State indices of the lateral motion, for :func:`jaxrail.linearize` (default: the whole state)."""
         return tuple(range(self.n_state))
+
+    #: ``True`` where the lateral state matrix at the centred state is exactly ``J0 + J1 / V + J2 V`` in the speed
+    #: ``V`` (creepages scale with ``1/V``, gyroscopic terms with ``V``, nothing else depends on it): the critical
+    #: speed then uses :func:`jaxrail.speed_terms` and the fast crossing search. ``False`` (the default) keeps a
+    #: model on the scan of :func:`jaxrail.linearize` at every speed.
+    speed_structure: ClassVar[bool] = False
 
     @property
     @abc.abstractmethod

@@ -68,6 +68,8 @@ class AbstractWheelRailModel(AbstractVehicleModel):
     # -- construction ---------------------------------------------------------------------------------------------
     vehicle_class: ClassVar[type]  #: the vehicle description the model takes
     vehicle_hint: ClassVar[str] = ""  #: what to use instead, for the error message of a wrong description
+    #: wheel-rail models: creepages ~ 1/V, gyroscopic and spin terms ~ V, the rest independent of V
+    speed_structure: ClassVar[bool] = True
 
     def __init__(self, vehicle, creep: AbstractCreepLaw | None = None, *,
                  geometry: AbstractWheelsetGeometry | None = None, track=None, flange_stiffness: ArrayLike = 2.0e7,
@@ -187,6 +189,12 @@ class AbstractRigidFrameModel(AbstractWheelRailModel):
     gyroscopic: bool = eqx.field(static=True)
     spin_creep: bool = eqx.field(static=True)
     flexible_track: bool = eqx.field(static=True)
+
+    @property
+    def speed_structure(self) -> bool:
+        """On a rigid track the state matrix is ``J0 + J1/V + J2 V``; a flexible track's massless deflections
+        follow from the creep forces, which makes their rates rational in ``V`` (the scan is used there)."""
+        return not self.flexible_track
 
     vehicle_class: ClassVar[type] = Vehicle
 
