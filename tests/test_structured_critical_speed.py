@@ -88,14 +88,8 @@ def _three_methods(model, lo, hi):
     return tuple(jr.linear_critical_speed(model, lo, hi, method=m) for m in ("eigen", "sign", "scan"))
 
 
-def _coach_batch():
-    model = jr.SuspendedModel(jr.examples.bogie_coach())
-    leaves = {k: v for k, v in COACH_SETS.items()}
-    return model, leaves
-
-
 def test_coach_structured_paths_agree_with_the_scan_to_1e8():
-    model, leaves = _coach_batch()
+    model = jr.SuspendedModel(jr.examples.bogie_coach())
 
     def one(kx, ky, cyd):
         m = jr.set_param(model, "vehicle.primary_longitudinal_stiffness", kx)
@@ -103,7 +97,7 @@ def test_coach_structured_paths_agree_with_the_scan_to_1e8():
         m = jr.set_param(m, "vehicle.yaw_damper_rate", cyd)
         return _three_methods(m, V_MIN, V_MAX)
 
-    eigen, sign, scan = (np.asarray(x) for x in jax.vmap(one)(*leaves.values()))
+    eigen, sign, scan = (np.asarray(x) for x in jax.vmap(one)(*COACH_SETS.values()))
     assert np.all(np.isfinite(scan)) and np.all(scan > 0)
     np.testing.assert_allclose(eigen, scan, rtol=1e-8)
     np.testing.assert_allclose(sign, scan, rtol=1e-8)
@@ -163,7 +157,6 @@ def test_default_program_lowered_for_cuda_has_no_host_bound_call():
     text = jax.jit(f).trace(kx).lower(lowering_platforms=("cuda",)).as_text()
     calls = set(re.findall(r'custom_call_target\s*=\s*"([^"]+)"', text)) | set(
         re.findall(r"stablehlo.custom_call @(\w+)", text))
-    assert not [c for c in calls if "hybrid" in c or "callback" in c.lower()], calls
-    assert "eig" not in " ".join(calls) or not [c for c in calls if "geev" in c]
+    assert not [c for c in calls if "hybrid" in c or "callback" in c.lower() or "geev" in c], calls
     cpu = jax.jit(f).trace(kx).lower(lowering_platforms=("cpu",)).as_text()
     assert "geev" in cpu  # the CPU program keeps LAPACK's eigenvalues

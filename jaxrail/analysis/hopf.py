@@ -248,7 +248,11 @@ def matrix_sign(J, iterations: int = _SIGN_ITERATIONS) -> Array:
 
 def unstable_count(J, iterations: int = _SIGN_ITERATIONS) -> Array:
     """Number of eigenvalues of ``J`` with ``Re lambda > 0``: ``(n + tr sign(J)) / 2`` (real; rounds to it)."""
-    return 0.5 * (J.shape[0] + jnp.trace(matrix_sign(J, iterations)))
+    return _count(matrix_sign(J, iterations))
+
+
+def _count(S):
+    return 0.5 * (S.shape[0] + jnp.trace(S))
 
 
 def _pair_from_projector(J, S):
@@ -283,7 +287,7 @@ def _pair_from_projector(J, S):
 
 def _probe_sign(J):
     S = matrix_sign(J)
-    return 0.5 * (J.shape[0] + jnp.trace(S)) >= 0.5, S
+    return _count(S) >= 0.5, S
 
 
 def _sign_crossing(T, v_min, v_max, n_scan):

@@ -72,13 +72,6 @@ def _growth(model, V):
     return jnp.max(jnp.real(jnp.linalg.eigvals(state_matrix(model, V))))
 
 
-def _rayleigh(model, V, left, right):
-    """``Re(w^T J(V) v)`` with fixed eigenvectors (``w^T v = 1``): the crossing eigenvalue's real part at the
-    point where they were computed, and its exact first derivative in the model there."""
-    J = state_matrix(model, V)
-    return jnp.real(left @ J.astype(right.dtype) @ right)
-
-
 def _crossing_eigen(model, V):
     """Real part ``f`` of the eigenvalue with the largest real part at ``V``, ``df/dV`` from the left and right
     eigenvectors (``d lambda = w^T (dJ/dV) v`` with ``w^T v = 1``), and the eigenvectors."""
@@ -157,7 +150,7 @@ def _structured(model, v_min, v_max, method, n_scan):
     x, w = c.x, c.w
     wx = w @ x
     dfdV = jnp.real(w @ (T.dV(V).astype(complex) @ x) / jnp.where(wx != 0, wx, jnp.ones((), complex)))
-    return _mode_from(V, jnp.real(c.lam), dfdV, w, x, c.result, terms)
+    return (*_mode_from(V, jnp.real(c.lam), dfdV, w, x, c.result, terms), c.result)
 
 
 _METHODS = ("auto", "eigen", "sign", "scan")
@@ -177,22 +170,12 @@ def _method_for(model, method):
 
 @stored_jit
 def _critical_mode(model, v_min, v_max, n_scan, n_iter, method):
+    """Speed, crossing eigenvalue, right and left eigenvectors and result code: the one program of
+    :func:`linear_critical_speed` and :func:`linear_critical_mode`."""
     if method == "scan":
         Ve, f, df, w, v, code = _scan(model, v_min, v_max, n_scan, n_iter)
         return (*_mode_from(Ve, f, df, w, v, code, lambda V: state_matrix(model, V)), code)
-    speed, lam, v, w = _structured(model, v_min, v_max, method, n_scan)
-    code = jnp.where(jnp.isnan(speed), RESULT.failed,
-                     jnp.where(jnp.isinf(speed), RESULT.stable,
-                               jnp.where(speed == 0, RESULT.unstable_at_low_speed, RESULT.ok)))
-    return speed, lam, v, w, code
-
-
-@stored_jit
-def _critical(model, v_min, v_max, n_scan, n_iter, method):
-    if method == "scan":
-        Ve, f, df, w, v, code = _scan(model, v_min, v_max, n_scan, n_iter)
-        return _mode_from(Ve, f, df, w, v, code, lambda V: state_matrix(model, V))[0]
-    return _structured(model, v_min, v_max, method, n_scan)[0]
+    return _structured(model, v_min, v_max, method, n_scan)
 
 
 def _checked_range(v_min, v_max, n_scan, name):
@@ -241,7 +224,7 @@ def linear_critical_speed(model: AbstractVehicleModel, v_min: ArrayLike, v_max: 
         >>> jax.grad(lambda m: jr.linear_critical_speed(m, 20.0, 150.0))(model).vehicle.rho0_wheel
     """
     lo, hi = _checked_range(v_min, v_max, n_scan, "linear_critical_speed")
-    return _critical(model, lo, hi, int(n_scan), int(n_iter), _method_for(model, method))
+    return _critical_mode(model, lo, hi, int(n_scan), int(n_iter), _method_for(model, method))[0]
 
 
 class LinearCriticalMode(eqx.Module):
