@@ -64,7 +64,8 @@ class SpeedTerms(eqx.Module):
     """``J(V) = J0 + J1 / V + J2 V`` [1/s]: a model's lateral state matrix as a function of the speed ``V`` [m/s].
 
     ``residual`` is the relative mismatch ``max|J_fit - J| / max|J|`` at a fourth speed (about 1e-14 for a
-    model that has the structure).
+    model that has the structure). Validity: the centred state on a perfect straight rigid track; for the first-order
+    model ``J`` is the state matrix whose ``O(gamma0)`` limit is the report's linear model (54,23b).
 
     Example:
         >>> terms = jr.speed_terms(jr.SuspendedModel(jr.examples.bogie_coach()), 10.0, 400.0)
@@ -233,7 +234,9 @@ def _lapack_crossing(T, v_min, v_max, n_scan):
 
 # -- the eig-free path ----------------------------------------------------------------------------------------------
 def matrix_sign(J, iterations: int = _SIGN_ITERATIONS) -> Array:
-    """``sign(J)`` by Newton's iteration with determinant scaling (LU factorizations and inverses only)."""
+    """``sign(J)`` by Newton's iteration ``X <- (mu X + (mu X)^-1) / 2``, ``mu = |det X|^(-1/n)`` (LU
+    factorizations and inverses only; dimensionless). Validity: no eigenvalue on the imaginary axis; an eigenvalue
+    with ``|Re lambda| / |lambda|`` below about ``2^-iterations`` is not resolved."""
     n = J.shape[0]
     eye = jnp.eye(n, dtype=J.dtype)
 
