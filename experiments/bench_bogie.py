@@ -77,15 +77,19 @@ def linear_part(args, res):
     t = time.perf_counter()
     out = jr.sweep(coach_critical_speed, model, axes, grid=False, chunk=args.chunk, progress=False)
     t_first = time.perf_counter() - t
-    t = time.perf_counter()
-    out = jr.sweep(coach_critical_speed, model, axes, grid=False, chunk=args.chunk, progress=False)
-    t_warm = time.perf_counter() - t
+    warm = []
+    for _ in range(args.repeat):
+        t = time.perf_counter()
+        out = jr.sweep(coach_critical_speed, model, axes, grid=False, chunk=args.chunk, progress=False)
+        warm.append(time.perf_counter() - t)
+    t_warm = float(np.median(warm))
+    mem = _chunk_memory(coach_critical_speed, model, sets, args.chunk)
     vc = np.asarray(out.values)
     if not np.any(np.isfinite(vc)):
         raise SystemExit("bench_bogie: no finite critical speed (a chunk failed: lower --chunk)")
     print(f"jaxrail : jr.sweep of jr.linear_critical_speed on [{v_min:g}, {v_max:g}] m/s ({n_scan} scan speeds, "
           f"{n_iter} Newton steps, chunks of {args.chunk}): first call (tracing + compilation + run) {t_first:.1f} s, "
-          f"warm {t_warm:.1f} s "
+          f"warm {t_warm:.1f} s (median of {args.repeat}) "
           f"-> {args.n / t_warm:,.1f} sets/s; V_c {np.nanmin(vc):.1f}..{np.nanmax(vc[np.isfinite(vc)]):.1f} m/s, "
           f"{int(np.sum(~np.isfinite(vc)))} without a crossing, {int(np.sum(vc == 0))} unstable at v_min, "
           f"{int(np.sum(np.isnan(vc)))} NaN")
@@ -95,30 +99,51 @@ def linear_part(args, res):
     vehs = [jr.examples.bogie_coach(**{k: float(v[i]) for k, v in sets.items()}) for i in idx]  # not timed
     wheelsets = numpy_model(veh0).wheelset_linearization  # once: independent of the swept fields
     speeds = np.linspace(v_min, v_max, n_scan)
-    t = time.perf_counter()
-    ref = np.array([numpy_model(v, wheelsets).critical_speed(speeds) for v in vehs])
-    t_np = time.perf_counter() - t
+    t_nps = []
+    for _ in range(args.repeat):
+        t = time.perf_counter()
+        ref = np.array([numpy_model(v, wheelsets).critical_speed(speeds) for v in vehs])
+        t_nps.append(time.perf_counter() - t)
+    t_np = float(np.median(t_nps))
     t_np_all = t_np / idx.size * args.n
     both = np.isfinite(ref) & (ref > 0) & np.isfinite(vc[idx]) & (vc[idx] > 0)
     rel = np.abs(vc[idx][both] - ref[both]) / ref[both]
     same = bool(np.all(both | (vc[idx] == ref)))
     print(f"baseline: numpy eigvals scan of the same {n_scan} speeds + brentq on the NumPy model, Python loop: "
-          f"{t_np:.2f} s for {idx.size} sets ({t_np / idx.size * 1e3:.1f} ms/set); extrapolated to {args.n} sets: "
+          f"{t_np:.2f} s for {idx.size} sets ({t_np / idx.size * 1e3:.1f} ms/set, median of {args.repeat}); "
+          f"extrapolated to {args.n} sets: "
           f"{t_np_all:.1f} s")
     print(f"agreement on the {idx.size} common sets: max relative difference of V_c {rel.max():.1e}; "
           f"no-crossing / unstable decisions agree: {same}")
+    print(f"memory  : {mem / 1e6:.3f} MB per set in a chunk of {args.chunk} (XLA's temporary buffers of the "
+          "compiled chunk, divided by its sets)")
     print(f"ratio   : {t_np_all / t_warm:,.2f}x warm (compilation excluded), {t_np_all / t_first:,.2f}x including "
           f"compilation (goal >= 1000x; baseline extrapolated from {idx.size} sets)")
     res["linear"] = {
         "sets": args.n, "ranges": {k: list(v[:2]) for k, v in RANGES.items()}, "v_min": v_min, "v_max": v_max,
         "n_scan": n_scan, "n_iter": n_iter, "chunk": args.chunk, "jaxrail_first_call_seconds": t_first,
-        "jaxrail_warm_seconds": t_warm,
+        "jaxrail_warm_seconds": t_warm, "jaxrail_warm_seconds_all": warm, "repeat": args.repeat,
+        "memory_bytes_per_set": mem, "baseline_seconds_all": t_nps,
         "baseline_sets_timed": int(idx.size), "baseline_seconds": t_np,
         "baseline_seconds_extrapolated": t_np_all, "ratio_warm": t_np_all / t_warm,
         "ratio_with_compile": t_np_all / t_first, "max_rel_difference": float(rel.max()) if rel.size else None,
         "decisions_agree": same, "critical_speed_range": [float(np.nanmin(vc)), float(np.nanmax(vc))],
         "no_crossing": int(np.sum(np.isinf(vc))), "nan": int(np.sum(np.isnan(vc))),
     }
+
+
+def _chunk_memory(fn, model, sets, chunk):
+    """XLA's temporary bytes per set of one compiled chunk of ``jax.vmap(fn)`` over ``sets``."""
+    first = {k: jnp.asarray(v[:chunk]) for k, v in sets.items()}
+
+    def one(vals):
+        m = model
+        for k, v in vals.items():
+            m = jr.set_param(m, f"vehicle.{k}", v)
+        return fn(m)
+
+    ma = jax.jit(jax.vmap(one)).lower(first).compile().memory_analysis()
+    return ma.temp_size_in_bytes / next(iter(first.values())).shape[0]
 
 
 def ensemble_part(args, res):
@@ -171,7 +196,8 @@ def ensemble_part(args, res):
     res["ensemble"] = {
         "runs": args.runs, "t1": args.t1, "rtol": args.rtol, "atol": args.atol, "n_save": args.n_save,
         "speeds": [float(speeds[0]), float(speeds[-1])], "jaxrail_first_call_seconds": t_first,
-        "jaxrail_warm_seconds": t_warm, "steps": [int(steps.min()), int(steps.max())],
+        "jaxrail_warm_seconds": t_warm, "jaxrail_warm_seconds_all": warm, "repeat": args.repeat,
+        "memory_bytes_per_set": mem, "baseline_seconds_all": t_nps, "steps": [int(steps.min()), int(steps.max())],
         "baseline_runs_timed": int(idx.size), "baseline_seconds": t_np, "baseline_seconds_extrapolated": t_np_all,
         "ratio_warm": t_np_all / t_warm, "ratio_with_compile": t_np_all / t_first,
         "max_abs_difference_m": float(max(errs)), "motion_scale_m": scale, "rhs_max_rel_difference": rhs_rel,
@@ -187,7 +213,8 @@ def main(argv=None) -> dict:
     ap.add_argument("--n-scan", type=int, default=64, help="speeds of the bracketing scan (both)")
     ap.add_argument("--n-iter", type=int, default=24,
                     help="Newton steps of jr.linear_critical_speed (its default; 8 leaves some sets at 5e-6)")
-    ap.add_argument("--chunk", type=int, default=256, help="sets per compiled call of jr.sweep (memory ~2.7 MB/set)")
+    ap.add_argument("--chunk", type=int, default=256, help="sets per compiled call of jr.sweep")
+    ap.add_argument("--repeat", type=int, default=3, help="warm and baseline timings: the median of this many runs")
     ap.add_argument("--runs", type=int, default=256, help="runs of the nonlinear ensemble")
     ap.add_argument("--baseline-runs", type=int, default=8, help="runs timed for the solve_ivp baseline")
     ap.add_argument("--t1", type=float, default=2.0, help="simulated time per run [s]")

@@ -160,3 +160,63 @@ def test_default_program_lowered_for_cuda_has_no_host_bound_call():
     assert not [c for c in calls if "hybrid" in c or "callback" in c.lower() or "geev" in c], calls
     cpu = jax.jit(f).trace(kx).lower(lowering_platforms=("cpu",)).as_text()
     assert "geev" in cpu  # the CPU program keeps LAPACK's eigenvalues
+
+
+def _lapack_calls_unordered(hlo: str):
+    """Pairs of LAPACK calls of an optimized HLO module that no data dependency orders. An instruction that calls a
+    computation holding a LAPACK call (a loop, a branch) counts as one. Two such calls at once hang jaxlib's
+    batched LAPACK kernels on a small thread pool (see ``jaxrail.analysis.hopf._after``)."""
+    comps, name = {}, None
+    for line in hlo.splitlines():
+        head = re.match(r"^(?:ENTRY )?%?([\w.\-]+) .*\{\s*$", line)
+        if head and not line.startswith(" "):
+            name = head.group(1)
+            comps[name] = []
+            continue
+        m = re.match(r"^\s+(?:ROOT )?%([\w.\-]+) = .*?\b([\w\-]+)\((.*)$", line)
+        if name is None or m is None:
+            continue
+        body = line.split(", metadata=")[0]
+        called = re.findall(r"(?:calls|to_apply|condition|body|branch_computations|true_computation|"
+                            r"false_computation)=\{?%([\w.\-]+)", body)
+        called += re.findall(r"branch_computations=\{([^}]*)\}", body) and [
+            c.strip().lstrip("%") for c in re.findall(r"branch_computations=\{([^}]*)\}", body)[0].split(",")]
+        operands = set(re.findall(r"%([\w.\-]+)", m.group(3).split("),")[0] + ")")) - set(called)
+        lapack = 'custom_call_target="lapack_' in body
+        comps[name].append((m.group(1), operands, called, lapack))
+
+    def holds(comp, seen=()):
+        return any(lap or any(c not in seen and holds(c, seen + (comp,)) for c in called if c in comps)
+                   for _, _, called, lap in comps.get(comp, []))
+
+    bad = []
+    for comp, instrs in comps.items():
+        deps = {n: ops for n, ops, _, _ in instrs}
+        nodes = [n for n, _, called, lap in instrs if lap or any(holds(c) for c in called if c in comps)]
+        reach = {}
+
+        def ancestors(n):
+            if n not in reach:
+                reach[n] = set()
+                for o in deps.get(n, ()):
+                    reach[n] |= {o} | ancestors(o)
+            return reach[n]
+
+        for i, a in enumerate(nodes):
+            for b in nodes[i + 1:]:
+                if a not in ancestors(b) and b not in ancestors(a):
+                    bad.append((comp, a, b))
+    return bad
+
+
+def test_lapack_calls_of_the_cpu_program_run_one_after_the_other():
+    """The vmapped coach critical speed, compiled for the CPU: every two LAPACK calls are ordered by data."""
+    import sys
+
+    sys.setrecursionlimit(max(sys.getrecursionlimit(), 20000))
+    model = jr.SuspendedModel(jr.examples.bogie_coach())
+    f = jax.vmap(lambda k: jr.linear_critical_speed(jr.set_param(model, "vehicle.primary_longitudinal_stiffness", k),
+                                                     V_MIN, V_MAX))
+    hlo = jax.jit(f).lower(jnp.linspace(5e6, 2e7, 4)).compile().as_text()
+    assert hlo.count('custom_call_target="lapack_') >= 4
+    assert _lapack_calls_unordered(hlo) == []

@@ -9,9 +9,11 @@ differentiation of the model.
 The crossing search works with ``u = 1/V`` (``J`` is affine in ``u`` when ``J2 = 0``) and returns the lowest
 speed of ``[v_min, v_max]`` at which an eigenvalue reaches ``Re lambda = 0``, with the decisions of a scan:
 
-1. **Scan.** The stability of ``J`` at ``n_scan`` equidistant speeds (one batched stability decision) gives
-   ``V_c = 0`` (unstable at ``v_min``), ``V_c = inf`` (stable at every speed of the grid), or the bracket
-   ``[lo, hi]`` below the first unstable speed.
+1. **Scan.** The stability of ``J`` at ``n_scan`` equidistant speeds gives ``V_c = 0`` (unstable at ``v_min``),
+   ``V_c = inf`` (stable at every speed of the grid), or the bracket ``[lo, hi]`` below the first unstable speed.
+   The grid is decided from ``v_min`` up, :data:`SCAN_BLOCK` speeds per batched call, and stops after the block
+   that holds the first unstable speed (under ``vmap``, after the block where the last set of the batch found its
+   own).
 2. **Branches.** Every unstable eigenvalue at ``hi`` crossed inside the bracket. The :data:`BRANCHES` whose
    first-order prediction ``u - Re lambda / Re(d lambda/du)`` lies lowest in speed are each followed to
    ``Re lambda(u) = 0`` by safeguarded Newton steps (a bisection of the branch's own bracket wherever a Newton
@@ -47,8 +49,9 @@ from ..core._custom_types import Array
 from ..core.results import RESULT
 
 __all__ = ["SpeedTerms", "structured_terms", "Crossing", "structured_crossing", "matrix_sign", "unstable_count",
-           "BRANCHES", "LAPACK_BISECTIONS", "SIGN_BISECTIONS", "TRACK_STEPS", "STRUCTURE_RTOL"]
+           "SCAN_BLOCK", "BRANCHES", "LAPACK_BISECTIONS", "SIGN_BISECTIONS", "TRACK_STEPS", "STRUCTURE_RTOL"]
 
+SCAN_BLOCK = 2  #: grid speeds probed per batched call; the scan stops after the block of the first unstable one
 BRANCHES = 2  #: unstable branches followed from the upper end of the bracket (CPU path)
 LAPACK_BISECTIONS = 0  #: bisections of the scan's bracket decided by LAPACK eigenvalues (CPU path)
 SIGN_BISECTIONS = 12  #: bisections decided by the matrix sign function (eig-free path)
@@ -128,9 +131,13 @@ def _c(x):
 def _after(value, *deps):
     """``value``, computed only after ``deps``: a data dependency between two LAPACK calls that would otherwise be
     independent. XLA's CPU runtime may run independent custom calls at once, and jaxlib's batched LAPACK kernels
-    then wait on each other's share of the same thread pool (seen with 256-set batches on two cores: a hang)."""
-    value, _ = jax.lax.optimization_barrier((value, deps))
-    return value
+    then wait on each other's share of the same thread pool (seen on two cores with 256-set batches: a hang).
+    The dependency is a real one (``value`` turns NaN where a dependency holds a NaN, a result that is discarded
+    as a failure anyway): XLA removes an ``optimization_barrier`` inside loops, and keeps this."""
+    bad = jnp.zeros((), bool)
+    for d in jax.tree_util.tree_leaves(deps):
+        bad = bad | jnp.any(jnp.isnan(d))
+    return jax.tree_util.tree_map(lambda v: jnp.where(bad, jnp.asarray(jnp.nan, v.dtype), v), value)
 
 
 # -- the branch iteration (shared by both paths) ------------------------------------------------------------------
@@ -186,16 +193,39 @@ def _branches(T, u, lam, X, Xi, b):
 
 
 def _bracket(T: SpeedTerms, v_min, v_max, probe, n_scan, n):
-    """The first unstable speed of ``n_scan`` equidistant speeds of ``[v_min, v_max]`` (one batched
-    ``probe(J) -> (unstable, aux)``), then ``n`` bisections of the interval below it: whether ``v_min`` is
-    unstable, whether any probe is, and a bracket ``[lo, hi]`` (stable at ``lo``, unstable at ``hi``) with the
-    ``aux`` of ``hi``. Each bisection waits for the previous probe (see :func:`_after`)."""
+    """The first unstable speed of ``n_scan`` equidistant speeds of ``[v_min, v_max]``, then ``n`` bisections of
+    the interval below it: whether ``v_min`` is unstable, whether any probe is, and a bracket ``[lo, hi]`` (stable
+    at ``lo``, unstable at ``hi``) with the ``aux`` of ``hi``.
+
+    The grid is probed from ``v_min`` up in blocks of :data:`SCAN_BLOCK` speeds (one batched
+    ``probe(J) -> (unstable, aux)`` per block), and the scan stops after the block that holds the first unstable
+    speed: the decisions are those of the whole grid, and the speeds above that block are never probed. Each
+    bisection waits for the previous probe (see :func:`_after`)."""
+    blk = min(SCAN_BLOCK, n_scan)
+    n_blocks = -(-n_scan // blk)
     speeds = jnp.linspace(v_min, v_max, n_scan)
-    unstable, aux = jax.vmap(lambda V: probe(T(V)))(speeds)
-    low = unstable[0]
-    found = jnp.any(unstable[1:])
-    k = jnp.clip(jnp.argmax(unstable), 1, n_scan - 1)
-    aux = jax.tree_util.tree_map(lambda a: a[k], aux)
+    padded = jnp.concatenate([speeds, jnp.full((n_blocks * blk - n_scan,), v_max)])  # repeats of v_max
+    none = n_blocks * blk
+    _, aux0 = jax.eval_shape(probe, T(v_min))
+    aux0 = jax.tree_util.tree_map(lambda a: jnp.zeros(a.shape, a.dtype), aux0)
+
+    def more(c):
+        i, first, _ = c
+        return (i < n_blocks) & (first == none)
+
+    def block(c):
+        i, first, aux = c
+        V = jax.lax.dynamic_slice(padded, (i * blk,), (blk,))
+        unstable, aux_b = jax.vmap(lambda V: probe(T(V)))(V)
+        j = jnp.argmax(unstable)
+        hit = jnp.any(unstable)
+        aux = jax.tree_util.tree_map(lambda a, b: jnp.where(hit, b[j], a), aux, aux_b)
+        return i + 1, jnp.where(hit, i * blk + j, first), aux
+
+    _, first, aux = jax.lax.while_loop(more, block, (jnp.asarray(0), jnp.asarray(none), aux0))
+    low = first == 0
+    found = (first >= 1) & (first < n_scan)
+    k = jnp.clip(first, 1, n_scan - 1)
 
     def body(_, c):
         lo, hi, aux = c
