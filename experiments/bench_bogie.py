@@ -13,7 +13,8 @@
     side, one run after the other on a subsample of ``--baseline-runs`` speeds, extrapolated to all runs;
     agreement of the leading wheelset's lateral displacement on the common save grid.
 
-Ratios are printed including and excluding jaxrail's compilation (goals: >= 1000x and >= 30x);
+Ratios are printed including and excluding jaxrail's compilation (goals: (a) >= 10x warm and >= 5x with compilation,
+(b) >= 30x with compilation);
 ``bench_bogie.json`` goes to ``--out``. Defaults are the full sizes (10 000 sets, 256 runs); on a 2-core CPU
 that takes tens of minutes: shrink with ``--n``, ``--runs``, ``--t1``, or run one part with ``--only``. The
 first calls reuse JAX's persistent compilation cache when an earlier run of the same sizes filled it: run with
@@ -118,7 +119,7 @@ def linear_part(args, res):
     print(f"memory  : {mem / 1e6:.3f} MB per set in a chunk of {args.chunk} (XLA's temporary buffers of the "
           "compiled chunk, divided by its sets)")
     print(f"ratio   : {t_np_all / t_warm:,.2f}x warm (compilation excluded), {t_np_all / t_first:,.2f}x including "
-          f"compilation (goal >= 1000x; baseline extrapolated from {idx.size} sets)")
+          f"compilation (goals >= 10x and >= 5x; baseline extrapolated from {idx.size} sets)")
     res["linear"] = {
         "sets": args.n, "ranges": {k: list(v[:2]) for k, v in RANGES.items()}, "v_min": v_min, "v_max": v_max,
         "n_scan": n_scan, "n_iter": n_iter, "chunk": args.chunk, "jaxrail_first_call_seconds": t_first,

@@ -11,7 +11,7 @@ critical speed ``jr.linear_critical_speed(model, V_MIN, V_MAX)`` [m/s]:
 3. ``jr.solve_parameter`` for the ``k_px`` at which the critical speed equals ``--solve-target`` m/s;
 4. the critical speed with S1002/UIC60 contact values (``jr.vehicle_with_profiles``, 1:40, gauge 1435 mm).
 
-    python experiments/suspension_design.py --out out/            # defaults: an 8 x 8 map, about 2 min on 2 cores
+    python experiments/suspension_design.py --out out/            # defaults: a 64 x 64 map, about 2 min on 2 cores
 
 Writes ``suspension_map.png``, ``suspension_map.npz``, ``suspension_tune.png`` and ``suspension_design.json``
 to ``--out`` and prints a table.
@@ -32,7 +32,7 @@ V_MIN, V_MAX, N_SCAN = 10.0, 300.0, 48  # m/s: the crossing is searched on [V_MI
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=8, help="points per map axis (the map has n x n points)")
+    ap.add_argument("--n", type=int, default=64, help="points per map axis (the map has n x n points)")
     ap.add_argument("--kx", type=float, nargs=2, default=(2e6, 6e7), metavar=("LO", "HI"),
                     help="primary longitudinal stiffness range [N/m per axle box]")
     ap.add_argument("--cyd", type=float, nargs=2, default=(2e4, 1e6), metavar=("LO", "HI"),

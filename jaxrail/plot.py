@@ -66,6 +66,31 @@ def _with_unit(x: float, unit: str | None, fmt: str = "g") -> str:
     return f"{x:{fmt}}" if unit in (None, "-") else f"{x:{fmt}} {unit}"
 
 
+def _log_ticks(axis):
+    """A log axis labelled at the decades, and also at ``2, 5 x 10^k`` where it spans one to three decades and at
+    ``2, 3, 5, 7 x 10^k`` where it spans less than one: matplotlib's default labels every minor tick of a short log
+    axis (2, 3, ... 9 x 10^k), and they run into each other."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    lo, hi = sorted(axis.get_view_interval())
+    if not (lo > 0 and hi > lo):
+        return
+    decades = np.log10(hi / lo)
+    subs = (2.0, 3.0, 5.0, 7.0) if decades < 1 else (2.0, 5.0) if decades < 3 else ()
+    axis.set_minor_locator(LogLocator(base=10.0, subs=tuple(np.arange(2, 10, dtype=float))))
+    if not subs:
+        axis.set_minor_formatter(NullFormatter())
+        return
+
+    def label(x, _pos):
+        k = int(np.floor(np.log10(x) + 1e-9))
+        mant = x / 10.0**k
+        near = [s for s in subs if abs(mant - s) < 1e-6 * s]
+        return rf"${near[0]:g}\times10^{{{k}}}$" if near else ""
+
+    axis.set_minor_formatter(FuncFormatter(label))
+
+
 def _figure(ax, ncols=1, width=6.4, nrows=1, height=4.2, sharex=False):
     if ax is not None:
         return ax.figure, [ax] if ncols * nrows == 1 else list(np.ravel(ax))
@@ -273,6 +298,8 @@ def stability_map(result, *, speed=None, ax=None, name=None, log=False, units=No
     if log:
         a.set_xscale("log")
         a.set_yscale("log")
+        _log_ticks(a.xaxis)
+        _log_ticks(a.yaxis)
     a.set_title("linear critical speed")
     if handles:
         a.legend(handles=handles, fontsize=8, loc="upper right", framealpha=0.8)

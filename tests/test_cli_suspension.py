@@ -86,3 +86,19 @@ def test_suspension_commands_refuse_a_model_of_another_vehicle(capsys):
     with pytest.raises(SystemExit) as exc:  # argparse: the rigidly guided models have no suspension to design
         main(["suspension-map", "--example", "bogie_coach", "--model", "first-order"])
     assert exc.value.code == 2 and "invalid choice: 'first-order'" in capsys.readouterr().err
+
+
+def test_suspension_map_default_is_64_by_64_and_a_large_map_prints_a_subsampled_table(capsys):
+    from jaxrail.cli.common import parse_axis
+    from jaxrail.cli.suspension import DEFAULT_AXES, _shown
+
+    assert [len(parse_axis(a)[1]) for a in DEFAULT_AXES] == [64, 64]
+    assert _shown(12) == list(range(12)) and _shown(64)[0] == 0 and _shown(64)[-1] == 63 and len(_shown(64)) <= 12
+    assert main(["suspension-map", "--example", "bogie_coach", "--axis",
+                 "primary_longitudinal_stiffness=2e6:6e7:13:log", "--axis", f"yaw_damper_rate={CYD0},4e5"]) == 0
+    text = capsys.readouterr().out
+    assert "shown: 7 of the 13 values of primary_longitudinal_stiffness, 2 of the 2 of yaw_damper_rate" in text
+    rows = [line for line in text.splitlines() if line.strip() and line.split()[0].replace(".", "").replace(
+        "e+", "").isdigit() and len(line.split()) == 3]
+    assert len(rows) == 7
+    assert "26 points in" in text

@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 
 import equinox as eqx
 import numpy as np
+import pytest
 
 import jaxrail as jr
 from jaxrail import plot
@@ -127,6 +128,32 @@ def test_stability_map_without_special_points_has_no_legend_and_no_cap():
     # an operating speed above every critical speed: all of it hunts, no boundary is drawn, none is listed
     fig = plot.stability_map(res, speed=5.0)
     assert _legend(fig.axes[0]) == ["hunting at V = 5 W (hatched)"]
+
+
+@pytest.mark.parametrize("span", [(2e6, 6e7), (3e6, 9e6), (2e4, 1e6), (1e3, 1e9)])
+def test_log_stability_map_tick_labels_do_not_overlap(span):
+    """The coach map's axes (1.5 and 1.7 decades), one under a decade and one of six: every drawn tick label is
+    separate from its neighbours, and at least two label each axis."""
+    x = np.geomspace(*span, 16)
+    y = np.geomspace(2e4, 1e6, 12)
+    Z = 50.0 + 10.0 * np.log(np.outer(x / x[0], y / y[0]))
+    res = _sweep({"primary_longitudinal_stiffness": x, "yaw_damper_rate": y}, Z)
+    fig = plot.stability_map(res, log=True)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    ax = fig.axes[0]
+    renderer = canvas.get_renderer()
+    for axis in (ax.xaxis, ax.yaxis):
+        ticks = axis.get_major_ticks() + axis.get_minor_ticks()
+        lo, hi = sorted(axis.get_view_interval())
+        boxes = [t.label1.get_window_extent(renderer) for t in ticks
+                 if t.label1.get_visible() and t.label1.get_text() and lo <= t.get_loc() <= hi]
+        assert len(boxes) >= 2, [t.label1.get_text() for t in ticks]
+        for i, a in enumerate(boxes):
+            for b in boxes[i + 1:]:
+                assert not a.overlaps(b), (a, b)
 
 
 def test_stability_map_units_for_other_names():

@@ -12,8 +12,8 @@ speed of ``[v_min, v_max]`` at which an eigenvalue reaches ``Re lambda = 0``, wi
 1. **Scan.** The stability of ``J`` at ``n_scan`` equidistant speeds gives ``V_c = 0`` (unstable at ``v_min``),
    ``V_c = inf`` (stable at every speed of the grid), or the bracket ``[lo, hi]`` below the first unstable speed.
    The grid is decided from ``v_min`` up, :data:`SCAN_BLOCK` speeds per batched call, and stops after the block
-   that holds the first unstable speed (under ``vmap``, after the block where the last set of the batch found its
-   own).
+   that holds the first unstable speed. Under ``vmap`` the loop runs until the last set of the batch has found its
+   own, and the sets already done probe ``-I`` meanwhile (a fraction of the cost of a state matrix).
 2. **Branches.** Every unstable eigenvalue at ``hi`` crossed inside the bracket. The :data:`BRANCHES` whose
    first-order prediction ``u - Re lambda / Re(d lambda/du)`` lies lowest in speed are each followed to
    ``Re lambda(u) = 0`` by safeguarded Newton steps (a bisection of the branch's own bracket wherever a Newton
@@ -51,7 +51,7 @@ from ..core.results import RESULT
 __all__ = ["SpeedTerms", "structured_terms", "Crossing", "structured_crossing", "matrix_sign", "unstable_count",
            "SCAN_BLOCK", "BRANCHES", "LAPACK_BISECTIONS", "SIGN_BISECTIONS", "TRACK_STEPS", "STRUCTURE_RTOL"]
 
-SCAN_BLOCK = 2  #: grid speeds probed per batched call; the scan stops after the block of the first unstable one
+SCAN_BLOCK = 1  #: grid speeds probed per batched call; the scan stops after the block of the first unstable one
 BRANCHES = 2  #: unstable branches followed from the upper end of the bracket (CPU path)
 LAPACK_BISECTIONS = 0  #: bisections of the scan's bracket decided by LAPACK eigenvalues (CPU path)
 SIGN_BISECTIONS = 12  #: bisections decided by the matrix sign function (eig-free path)
@@ -213,10 +213,15 @@ def _bracket(T: SpeedTerms, v_min, v_max, probe, n_scan, n):
         i, first, _ = c
         return (i < n_blocks) & (first == none)
 
+    idle = -jnp.eye(T.J0.shape[0], dtype=T.J0.dtype)
+
     def block(c):
         i, first, aux = c
         V = jax.lax.dynamic_slice(padded, (i * blk,), (blk,))
-        unstable, aux_b = jax.vmap(lambda V: probe(T(V)))(V)
+        # under vmap the loop runs until the last set of the batch is done, and the sets done before it probe a
+        # diagonal matrix (LAPACK balances it in a fraction of the time of a state matrix; the result is not used)
+        done = first != none
+        unstable, aux_b = jax.vmap(lambda V: probe(jnp.where(done, idle, T(V))))(V)
         j = jnp.argmax(unstable)
         hit = jnp.any(unstable)
         aux = jax.tree_util.tree_map(lambda a, b: jnp.where(hit, b[j], a), aux, aux_b)

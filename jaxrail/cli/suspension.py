@@ -2,8 +2,8 @@
 suspension parameters) and ``jaxrail suspension-design`` (tune to a target critical speed, or solve for one
 parameter), on :class:`jaxrail.SuspendedModel` or :class:`jaxrail.BogieModel`.
 
-    jaxrail suspension-map --example bogie_coach [--axis primary_longitudinal_stiffness=2e6:6e7:8:log]
-                           [--axis yaw_damper_rate=2e4:1e6:8:log] [--speed 150] [--plot map.png] [--out map.npz]
+    jaxrail suspension-map --example bogie_coach [--axis primary_longitudinal_stiffness=2e6:6e7:64:log]
+                           [--axis yaw_damper_rate=2e4:1e6:64:log] [--speed 150] [--plot map.png] [--out map.npz]
     jaxrail suspension-design --example bogie_coach --target 200 --free primary_longitudinal_stiffness
                            yaw_damper_rate --weight primary_longitudinal_stiffness=100 [--out tuned.toml]
     jaxrail suspension-design --example bogie_coach --target 150 --solve primary_longitudinal_stiffness=5e6:3e7
@@ -33,7 +33,8 @@ __all__ = ["SUSPENDED_MODELS", "SUSPENDED_EXAMPLES", "DEFAULT_AXES", "add_parser
 SUSPENDED_MODELS = ("suspended", "bogie")
 #: the built-in suspended vehicles, by their command-line name (functions of :mod:`jaxrail.examples`)
 SUSPENDED_EXAMPLES = examples_of(SUSPENDED_MODELS)
-DEFAULT_AXES = ("primary_longitudinal_stiffness=2e6:6e7:8:log", "yaw_damper_rate=2e4:1e6:8:log")
+DEFAULT_AXES = ("primary_longitudinal_stiffness=2e6:6e7:64:log", "yaw_damper_rate=2e4:1e6:64:log")
+TABLE_MAX = 12  #: a map with more points per axis prints every k-th row and column (the whole map: --out, --plot)
 
 
 def _speed_range(text):
@@ -105,6 +106,15 @@ def _setup(args, cmd):
     return model_class(entry.name)(veh), _critical_speed_on(*args.speed_range, args.n_scan), title
 
 
+def _shown(n: int) -> list[int]:
+    """Indices of the rows (or columns) of an ``n``-point axis that the printed table shows: all up to
+    :data:`TABLE_MAX`, else every k-th with the last one."""
+    if n <= TABLE_MAX:
+        return list(range(n))
+    step = -(-(n - 1) // (TABLE_MAX - 1))
+    return list(range(0, n - 1, step)) + [n - 1]
+
+
 def _cmd_map(args) -> int:
     import numpy as np
 
@@ -117,7 +127,7 @@ def _cmd_map(args) -> int:
                          "default primary_longitudinal_stiffness x yaw_damper_rate).")
     model, speed, title = _setup(args, "suspension-map")
     try:
-        res = sweep(speed, model, {_dotted(k): v for k, v in axes.items()}, progress=False)
+        res = sweep(speed, model, {_dotted(k): v for k, v in axes.items()}, progress=not args.json)
     except ValueError as err:
         raise SystemExit(f"jaxrail suspension-map: {err}")
     V = np.asarray(res.values, dtype=float)
@@ -148,12 +158,16 @@ def _cmd_map(args) -> int:
         print()
         return 0
     (nx, x), (ny, y) = axes.items()
+    rows, cols = _shown(len(x)), _shown(len(y))
     print(f"jaxrail suspension-map — {title}: linear critical speed [m/s] on {args.speed_range[0]:g}.."
           f"{args.speed_range[1]:g} m/s ('inf': stable on that range)")
-    print(f"  {'':>12s} " + "".join(f"{v:>10.3g}" for v in y) + f"   <- {ny}")
-    for i, xi in enumerate(x):
-        print(f"  {xi:>12.4g} " + "".join(f"{V[i, j]:>10.1f}" if res.ok[i, j] else f"{'failed':>10s}"
-                                          for j in range(len(y))))
+    if len(rows) < len(x) or len(cols) < len(y):
+        print(f"  shown: {len(rows)} of the {len(x)} values of {nx}, {len(cols)} of the {len(y)} of {ny} "
+              "(all of them: --out, --plot)")
+    print(f"  {'':>12s} " + "".join(f"{y[j]:>10.3g}" for j in cols) + f"   <- {ny}")
+    for i in rows:
+        print(f"  {x[i]:>12.4g} " + "".join(f"{V[i, j]:>10.1f}" if res.ok[i, j] else f"{'failed':>10s}"
+                                          for j in cols))
     print(f"  ^ {nx}")
     print(f"  {rep['points']} points in {rep['wall_seconds']:.1f} s; failed: {rep['failed']}")
     print_outputs(rep)
