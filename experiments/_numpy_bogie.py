@@ -126,7 +126,7 @@ class NumpyBogie:
     # -- contact geometry of the circular profiles, vectorized over wheelsets ----------------------------------------
     def geometry(self, y):
         """At shifts ``y`` (n,) [m] (positive left): height, roll and their slopes (n,), and per wheel (n, 2),
-        column 0 right: contact angle, rolling radius, lateral arm of the contact point."""
+        column 0 right: contact angle, rolling radius, lateral arm of the contact point (horizontal, track frame)."""
         s0, c0, b, r, rs, rho = np.sin(self.g0), np.cos(self.g0), self.b, self.r, self.rs, self.rho
         side = np.array([-1.0, 1.0])  # column 0 right, 1 left (y positive to the left)
         o0, o1 = side * (b + rs * s0), -(rs * c0 + r)  # wheel-tread centres in the wheelset frame
@@ -158,8 +158,8 @@ class NumpyBogie:
         # contact point relative to the wheelset centre: (tread centre - wheelset centre) + rs e
         p0, p1 = c * o0 - s * o1 + rs * e0, s * o0 + c * o1 + rs * e1
         gam = np.arctan2(-side * e0, e1)
-        rad = p0 * s - p1 * c
-        arm = side * (p0 * c + p1 * s)
+        rad = p0 * s - p1 * c  # distance from the rolled axle
+        arm = side * p0  # horizontal distance across the track
         return z, th, dz, dth, gam, rad, arm
 
     # -- creep (Chartet on a circular Hertz patch) --------------------------------------------------------------------

@@ -83,7 +83,8 @@ class NumpyFirstOrder:
             P = W + self.rs * e
             gam = np.arctan2(-side * e[0], e[1])
             rel = P - O
-            out.append((gam, rel[0] * dax[1] - rel[1] * dax[0], side * rel @ dax))
+            # rolling radius: distance from the rolled axle; arm: horizontal distance across the track
+            out.append((gam, rel[0] * dax[1] - rel[1] * dax[0], side * rel[0]))
         (gL, rL, aL), (gR, rR, aR) = out
         return np.array([z, th, gL, gR, rL, rR, aL, aR]), dz, dth
 

@@ -32,7 +32,15 @@ class AbstractWheelsetGeometry(eqx.Module):
     ``geometry(y)`` (scalar ``y``, positive toward the left rail, :mod:`jaxrail.geometry` convention) returns the
     array ``[height, roll, gamma_left, gamma_right, r_left, r_right, arm_left, arm_right]``: axle rise [m], roll
     [rad] (positive lifting the left wheel = the report's ``phi_i``), contact angles [rad], rolling radii [m] and
-    lateral distances of the contact points from the wheelset centre [m] (positive). Differentiable in ``y``.
+    contact arms [m]. Differentiable in ``y``.
+
+    The contact arm of a wheel is the lateral distance of its contact point from the wheelset centre measured
+    horizontally across the track (in the track frame, not along the rolled axle), positive for both wheels: with
+    ``u`` the contact point's distance from the track centre line, ``arm_left = u_left - y`` and ``arm_right =
+    u_right + y``. It is the lever of the longitudinal creep forces about the vertical axis (the yaw moment) and of
+    the vertical forces about the forward axis, and it turns the roll rate into the contact point's vertical
+    velocity. The rolling radius is the other way round: the distance of the contact point from the (rolled)
+    axle, the lever of the wheelset's spin.
     """
 
     @abc.abstractmethod
@@ -83,8 +91,9 @@ class CircularGeometry(AbstractWheelsetGeometry):
     solve these two equations (Newton from the linearized solution (54,11), 4 steps: quadratic convergence to
     ``1e-16`` m for ``|y| <= 40`` mm at ``gamma0 <= 0.2``); the contact point lies on the line of centres. Exact for
     all ``y`` where the contact stays on the arcs (no flange: combine with the flange spring of
-    :class:`FirstOrderModel`). Its derivatives are the implicit ones of the contact conditions (exact to round-off,
-    in ``y`` and the parameters, of any order).
+    :class:`FirstOrderModel`). The contact arm is the horizontal offset of that point from the axle centre, the
+    rolling radius its distance from the rolled axle (:class:`AbstractWheelsetGeometry`). Its derivatives are the
+    implicit ones of the contact conditions (exact to round-off, in ``y`` and the parameters, of any order).
 
     Validity: ``0 <= gamma0 < pi/2``, ``rho0* > rho0``, finite ``rho0*`` (a cone has no closed form here: use
     profiles and :class:`TabulatedGeometry`).
@@ -160,8 +169,9 @@ class CircularGeometry(AbstractWheelsetGeometry):
         out = []
         for (D0, D1, rot0, rot1), side in zip(sides, (1.0, -1.0)):
             e0, e1 = -k * D0, -k * D1  # unit normal, from the tread centre to the rail head centre
-            rel0, rel1 = rot0 + Rs * e0, rot1 + Rs * e1  # contact point from the axle centre
-            out.append((jnp.arctan2(-side * e0, e1), rel0 * sn - rel1 * c, side * (rel0 * c + rel1 * sn)))
+            rel0, rel1 = rot0 + Rs * e0, rot1 + Rs * e1  # contact point from the axle centre, track frame
+            # rolling radius: distance from the (rolled) axle; arm: horizontal distance across the track
+            out.append((jnp.arctan2(-side * e0, e1), rel0 * sn - rel1 * c, side * rel0))
         (gL, rL, aL), (gR, rR, aR) = out
         return jnp.stack([z, th, gL, gR, rL, rR, aL, aR])
 
@@ -241,6 +251,8 @@ class TabulatedGeometry(AbstractWheelsetGeometry):
     Values and exact slopes are resampled from the table's own interpolation at construction; evaluation is a
     direct index (no search), cheap inside an ODE right-hand side. Outside ``[y0, y0 + (m-1) dy]`` the end values
     are held (zero slope): combine with the flange spring of :class:`FirstOrderModel` placed inside the range.
+    The contact arms are the table's ``contact_u_left - y`` and ``contact_u_right + y`` (horizontal, as
+    :class:`AbstractWheelsetGeometry` defines them).
 
     Example:
         >>> tab = jr.contact_table(jr.profiles.s1002(), rail)      # see experiments/bifurcation.py

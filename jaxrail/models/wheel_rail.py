@@ -52,8 +52,9 @@ SIGN = jnp.array([1.0, -1.0])  #: upper sign for the right wheel (column 0), low
 
 
 class WheelContact(eqx.Module):
-    """Contact angle ``angle`` [rad], rolling radius ``radius`` [m] and lateral arm ``arm`` [m] (distance of the
-    contact point from the wheelset centre, positive) of every wheel, each ``(n, 2)``: column 0 the right wheel,
+    """Contact angle ``angle`` [rad], rolling radius ``radius`` [m] and lateral arm ``arm`` [m] (horizontal
+    distance of the contact point from the wheelset centre across the track, positive; see
+    :class:`jaxrail.geometry.AbstractWheelsetGeometry`) of every wheel, each ``(n, 2)``: column 0 the right wheel,
     column 1 the left (the report's indices 1 and 2)."""
 
     angle: Array
