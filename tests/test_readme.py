@@ -30,21 +30,25 @@ README = Path(__file__).resolve().parent.parent / "README.md"
 
 def _sections(text: str):
     """``[(heading, [(language, code), ...]), ...]`` for the ``##`` sections of the README, in order."""
-    sections, heading, blocks = [], "(top)", []
+    sections, heading, blocks, before = [], "(top)", [], ""
     lines = iter(text.splitlines())
     for line in lines:
         if line.startswith("## "):
             sections.append((heading, blocks))
             heading, blocks = line[3:].strip(), []
             continue
-        m = re.match(r"^```(\w+)\s*$", line)
+        m = re.match(r"^```(\w*)\s*$", line)
         if m:
             body = []
             for inner in lines:
                 if inner.startswith("```"):
                     break
                 body.append(inner)
-            blocks.append((m.group(1), "\n".join(body)))
+            # a bare block right after a line "prints" is the output of the section's code so far
+            lang = m.group(1) or ("prints" if before.strip().rstrip(":") == "prints" else "")
+            blocks.append((lang, "\n".join(body)))
+        if line.strip():
+            before = line
     sections.append((heading, blocks))
     return [(h, b) for h, b in sections if b]
 
@@ -62,6 +66,7 @@ def _jaxrail_commands(code: str):
 SECTIONS = _sections(README.read_text(encoding="utf-8"))
 PYTHON = [(h, "\n\n".join(c for lang, c in b if lang == "python")) for h, b in SECTIONS]
 PYTHON = [(h, c) for h, c in PYTHON if c.strip()]
+PRINTS = {h: [c for lang, c in b if lang == "prints"] for h, b in SECTIONS}
 BASH = [(h, [cmd for lang, c in b if lang in ("bash", "sh", "console") for cmd in _jaxrail_commands(c)])
         for h, b in SECTIONS]
 BASH = [(h, cmds) for h, cmds in BASH if cmds]
@@ -82,3 +87,15 @@ def test_python_blocks_of_a_section_run(heading, code, tmp_path):
     proc = subprocess.run([sys.executable, str(script)], cwd=tmp_path, env=_env(), capture_output=True, text=True,
                           timeout=900)
     assert proc.returncode == 0, f"README section {heading!r} failed:\n{code}\n--- stderr ---\n{proc.stderr[-4000:]}"
+    printed = [line.rstrip() for line in proc.stdout.splitlines()]
+    for block in PRINTS.get(heading, []):  # every line the README says its code prints, to the digits shown
+        for line in block.splitlines():
+            if line.strip():
+                assert line.rstrip() in printed, (f"README section {heading!r} says it prints\n{line}\nbut its "
+                                                  f"code printed:\n{proc.stdout[-4000:]}")
+
+
+def test_the_readme_prints_blocks_are_found():
+    assert sum(len(v) for v in PRINTS.values()) >= 1
+    assert PRINTS["Use from Python"] == [
+        "HuntingMode(speed=83.31 m/s (299.9 km/h), frequency=1.221 Hz, wavelength=68.21 m, result: crossing)"]
