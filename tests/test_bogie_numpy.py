@@ -60,8 +60,8 @@ def test_state_matrix(pair):
         err = np.max(np.abs(A - J) / np.max(np.abs(J), axis=1, keepdims=True))
         print(f"\n{name}, V = {V} m/s: state matrix, max difference relative to its row's largest entry {err:.1e}")
         # the NumPy wheelset linearization is a Richardson-extrapolated central difference (O(h^4), round-off
-        # ~1e-11 of the row); the suspension part is exact (measured 9e-11)
-        assert err < 1e-8
+        # ~1e-11 of the row); the suspension part is exact (measured 9e-11, docs/suspensions.md states this bound)
+        assert err < 1e-9
 
 
 def test_critical_speed(pair):
@@ -80,8 +80,8 @@ def test_critical_speed(pair):
     rel = abs(vc_jx - vc_np) / vc_np
     print(f"\n{name}: V_c NumPy {vc_np:.8f} m/s, jaxrail {vc_jx:.8f} m/s, relative difference {rel:.1e}")
     # brentq to 1e-10 m/s; the secant's error is (1e-5)^2 of the curvature of Re lambda(V); the state matrices agree
-    # to 1e-10 (measured 5e-10)
-    assert rel < 1e-7
+    # to 1e-10 of a row (measured 5e-10; docs/suspensions.md states this bound)
+    assert rel < 5e-9
 
 
 def test_right_hand_side(pair):
@@ -92,5 +92,5 @@ def test_right_hand_side(pair):
     err = np.max(np.abs(f_np - f_jx)) / np.max(np.abs(f_jx))
     print(f"\n{name}: right-hand side at a state in flange contact, max difference {err:.1e} of its largest entry")
     assert np.all(np.isfinite(f_jx)) and abs(f_jx[npm.nq + npm.iyw[1]]) > 0
-    # the same equations in a different order of operations: round-off only (measured 1e-16)
-    assert err < 1e-10
+    # the same equations in a different order of operations: round-off only (measured 2e-16; docs/suspensions.md)
+    assert err < 1e-13
