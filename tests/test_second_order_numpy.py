@@ -44,12 +44,17 @@ def fields():
 
 
 def test_accelerations_agree(fields):
+    """Per quantity, not by the largest acceleration (the spins' ~40 rad/s^2 would hide the frame's): each of the
+    frame's and wheelsets' accelerations ``(v, phi, psi, w, chi, chi_1, chi_2)'' `` to 5e-5 of itself, the forward
+    acceleration ``s''`` (held speed: zero) to 1e-12 m/s^2 in both. The remainder is the fourth-order kinetic-energy
+    terms that only the exact rotations carry: measured up to 9e-6 of the lateral accelerations, 4e-12 of the
+    spins', at these amplitudes."""
     f_jax, f_np = fields
     for k in range(3):
         acc_j, acc_n = f_jax[k, 8:], f_np[True][k, 8:]
-        # 1e-4 of the largest acceleration: the fourth-order kinetic-energy terms that only the exact rotations
-        # carry give 5e-6 of it at these amplitudes (measured); the velocity half is the state itself
-        assert np.max(np.abs(acc_j - acc_n)) <= 1e-4 * np.max(np.abs(acc_j)), k
+        assert abs(acc_j[0]) < 1e-12 and abs(acc_n[0]) < 1e-12, k
+        rel = np.abs(acc_j[1:] - acc_n[1:]) / np.abs(acc_j[1:])
+        assert np.all(rel <= 5e-5), (k, rel)
         np.testing.assert_allclose(f_jax[k, :8], f_np[True][k, :8], rtol=0, atol=1e-12)
 
 
