@@ -96,6 +96,6 @@ def test_python_blocks_of_a_section_run(heading, code, tmp_path):
 
 
 def test_the_readme_prints_blocks_are_found():
-    assert sum(len(v) for v in PRINTS.values()) >= 1
+    assert sum(len(v) for v in PRINTS.values()) >= 3
     assert PRINTS["Use from Python"] == [
         "HuntingMode(speed=83.31 m/s (299.9 km/h), frequency=1.221 Hz, wavelength=68.21 m, result: crossing)"]
