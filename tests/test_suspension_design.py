@@ -55,6 +55,9 @@ def test_tune_reaches_the_target_with_a_small_yaw_stiffness_change(coach, tuned)
     # the work and the curving side of the trade-off (2 k_px d^2) barely moves
     assert abs(dk_yaw) < 0.02 and abs(dk_yaw) < abs(dk_equal) / 5
     assert dc_yaw > 0.5
+    # the README's figures, at the digits it prints ("-1.32 % and +74 % (equal weights: -16.4 % and +72 %)")
+    assert (f"{100 * dk_yaw:+.2f}", f"{100 * dc_yaw:+.0f}") == ("-1.32", "+74")
+    assert (f"{100 * dk_equal:+.1f}", f"{100 * dc_equal:+.0f}") == ("-16.4", "+72")
 
 
 def test_solve_parameter_gives_the_target_speed(coach):
@@ -66,6 +69,7 @@ def test_solve_parameter_gives_the_target_speed(coach):
     # bisection to 1e-8 relative in k_px (~0.3 N/m): V_c to ~1e-8 m/s; measured 6e-7 m/s off
     assert vc == pytest.approx(target, rel=1e-6)
     assert 5e6 < k < 3.1391e7
+    assert f"{k / 1e6:.2f}" == "9.55"  # the README's "k_px = 9.55 MN/m for V_c = 150 m/s"
     with pytest.raises(ValueError, match="does not change sign"):
         jr.solve_parameter(coach, KX, 400.0, 5e6, 3e7, speed_fn=SPEED)
 
