@@ -253,3 +253,12 @@ def test_circular_constraint_jet_matches_nested_derivatives():
         assert np.max(np.abs(a - b)) < 1e-12 * np.max(np.abs(b)), (a, b)
     for a, b in ((d_jet[0][:, :2], jet[1]), (d_jet[1], jet[2])):
         assert np.max(np.abs(a - b)) < 1e-12 * np.max(np.abs(b)), (a, b)
+
+
+def test_flexible_track_critical_speeds_are_the_readmes():
+    """The README's linear critical speeds of the two-axle wagon at c_r = 2e7 N/m (96.36 m/s first order, 96.76 m/s
+    second order, on [20, 250] m/s), at the digits it prints."""
+    soft = jr.examples.two_axle(track_lateral_stiffness=2.0e7)
+    v1 = float(jr.linear_critical_speed(jr.FirstOrderModel(soft), 20.0, 250.0))
+    v2 = float(jr.linear_critical_speed(jr.SecondOrderModel(soft), 20.0, 250.0))
+    assert (f"{v1:.2f}", f"{v2:.2f}") == ("96.36", "96.76")
