@@ -14,7 +14,7 @@ jax.config.update("jax_numpy_dtype_promotion", "strict")
 # --dist loadfile --no-loadscope-reorder), so these start first and the many short files fill in at the end,
 # instead of a worker finishing alone on a notebook
 _LONG_FIRST = (
-    "test_readme.py", "test_model_contract.py", "test_conicity.py", "test_second_order.py", "test_design.py",
+    "test_planted_errors.py", "test_readme.py", "test_model_contract.py", "test_conicity.py", "test_second_order.py", "test_design.py",
     "test_stability_notebook.py", "test_readme_commands.py", "test_suspension_notebook.py", "test_startup.py",
     "test_first_order.py", "test_sweep.py", "test_critical_speed.py", "test_geometry_notebook.py",
     "test_suspension_design.py", "test_cli_suspension.py", "test_geometry.py", "test_nonlinear_hunting_notebook.py",
