@@ -109,7 +109,6 @@ def spin_diagnostics():
     """Diagnostics of the first-order model with and without ``spin_creep`` for Polach (with spin) and
     Vermeulen-Johnson (without), at the centred state and at a 4 mm shift with rates."""
     veh = jr.examples.two_axle()
-    states = []
     out = {}
     for name, law in (("polach", jr.contact.Polach(mu=0.3)), ("vj", jr.contact.VermeulenJohnson(mu=0.3))):
         for spin in (False, True):
