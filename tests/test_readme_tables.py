@@ -64,3 +64,63 @@ def test_readme_conicity_table_row(row):
     assert lam == row[2:8], (lam, row[2:8])
     assert f"{1e3 * float(rep.flange_amplitude):.2f}" == f"{_mm(row[8]):.2f}", (row[8], rep.flange_amplitude)
     assert np.isfinite(rep.flange_amplitude)
+
+
+# -- the coach's critical speeds: docs/suspensions.md (two decimals) and the README (one) ---------------------------
+DOCS = Path(__file__).resolve().parent.parent / "docs" / "suspensions.md"
+COACH_HEADER = "| contact | V_c [m/s] | V_c [km/h] | hunting frequency [Hz] |"
+
+
+def _table(path, header):
+    lines = path.read_text(encoding="utf-8").splitlines()
+    rows = []
+    for line in lines[lines.index(header) + 2:]:
+        if not line.startswith("|"):
+            break
+        rows.append([c.strip() for c in line.strip("|").split("|")])
+    return rows
+
+
+def _coach(label):
+    """The coach model of a table row, by the contact it names."""
+    wheel, rail = jr.profiles.s1002(), jr.profiles.uic60()
+    if label.startswith("circular, no yaw dampers"):
+        return jr.SuspendedModel(jr.examples.bogie_coach(yaw_damper_rate=0.0))
+    if label.startswith("circular"):
+        return jr.SuspendedModel(jr.examples.bogie_coach())
+    if label.startswith("S1002/UIC60 linearized"):
+        return jr.SuspendedModel(jr.vehicle_with_profiles(jr.examples.bogie_coach(), wheel, rail))
+    if label.startswith("S1002/UIC60 tabulated"):
+        # the patch's curvatures (rho0, rho0*) come from the vehicle, so it takes the profiles' values too
+        geo = jr.TabulatedGeometry.from_profiles(wheel, rail, rail_inclination=1 / 40, rolling_radius=0.46)
+        return jr.SuspendedModel(jr.vehicle_with_profiles(jr.examples.bogie_coach(), wheel, rail), geometry=geo)
+    raise AssertionError(label)
+
+
+@pytest.fixture(scope="module")
+def coach_modes():
+    """``label -> (V_c [m/s], frequency [Hz])`` of the four contacts of docs/suspensions.md, on [10, 400] m/s."""
+    out = {}
+    for row in _table(DOCS, COACH_HEADER):
+        mode = jr.linear_critical_mode(_coach(row[0]), 10.0, 400.0)
+        out[row[0]] = (float(mode.speed), float(mode.frequency))
+    return out
+
+
+def test_docs_coach_table_is_what_the_code_computes(coach_modes):
+    rows = _table(DOCS, COACH_HEADER)
+    assert len(rows) == 4
+    for label, vc, kmh, f in rows:
+        v, fr = coach_modes[label]
+        assert (f"{v:.2f}", f"{3.6 * v:.0f}", f"{fr:.2f}") == (vc, kmh, f), label
+
+
+def test_readme_coach_table_is_what_the_code_computes(coach_modes):
+    rows = _table(README, "| coach | V_c [m/s] | hunting frequency [Hz] |")
+    by_contact = {"circular contact, conicity 0.12 (default)": "circular, conicity 0.12 (default)",
+                  "no yaw dampers": "circular, no yaw dampers (`yaw_damper_rate=0`)"}
+    assert len(rows) == 3
+    for label, vc, f in rows:
+        key = by_contact.get(label) or next(k for k in coach_modes if k.startswith("S1002/UIC60 tabulated"))
+        v, fr = coach_modes[key]
+        assert (f"{v:.1f}", f"{fr:.2f}") == (vc, f), label
