@@ -173,8 +173,13 @@ def test_linearization_reduces_to_first_order(track_stiffness):
     assert np.allclose(A2[:3], A1[:3])
     assert np.max(np.abs(A2[3:6] - A1c) / scale[:3]) < 1e-10
     assert np.max(np.abs(A2[6:] - A1[6:]) / scale[3:], initial=0.0) < 1e-10
-    # uncorrected, the difference is the roll inertia's share, 3e-4 relative
-    assert 1e-5 < np.max(np.abs(A2[3:6] - A1[3:6]) / scale[:3]) < 1e-3
+    # uncorrected, the difference is the roll inertia's share, 3.7e-4 relative
+    share = np.max(np.abs(A2[3:6] - A1[3:6]) / scale[:3])
+    assert 1e-5 < share < 1e-3
+    # docs/second_order.md's table, at its digits: dphi/dy = 0.0547 rad/m, sum I_i (dphi/dy)^2 = 4.2 kg added to the
+    # lateral mass of 22.4 t, up to 3.7e-4 of the acceleration rows
+    assert f"{abs(roll_slope):.4f}" == "0.0547" and f"{dM[0, 0]:.1f}" == "4.2" and f"{M1[0, 0] / 1e3:.1f}" == "22.4"
+    assert f"{share:.1e}" == "3.7e-04"
 
 
 def _flexible():
