@@ -267,3 +267,12 @@ def test_flexible_track_critical_speeds_are_the_readmes():
     v1 = float(jr.linear_critical_speed(jr.FirstOrderModel(soft), 20.0, 250.0))
     v2 = float(jr.linear_critical_speed(jr.SecondOrderModel(soft), 20.0, 250.0))
     assert (f"{v1:.2f}", f"{v2:.2f}") == ("96.36", "96.76")
+
+
+def test_spin_relaxation_rate_is_the_docs():
+    """docs/second_order.md: the wheelset spins relax at ``2 f11 r^2 / (I_y V)`` = 2230 1/s on the example at 30 m/s
+    (a real eigenvalue pair of the full linearization, one per wheelset, far from the lateral modes)."""
+    J = np.asarray(jr.linearize(jr.SecondOrderModel(jr.examples.two_axle()), 30.0, lateral=False))
+    lam = np.linalg.eigvals(J)
+    real = np.sort(lam[np.abs(lam.imag) < 1e-6].real)
+    assert [f"{-x:.0f}" for x in real[:2]] == ["2230", "2230"] and real[2] > -1000.0
