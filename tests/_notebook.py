@@ -3,6 +3,10 @@
 The run fails on any cell error, on a cell that plots but stores no ``image/png`` output (the figures must show
 in the executed notebook, with the inline backend), and on a notebook that chooses a non-interactive backend.
 
+A test may run a notebook reduced: ``parameters={"n_map": 16}`` puts a cell with these assignments right after the
+notebook's cell tagged ``parameters`` (papermill's convention), which must assign every name given. The committed
+notebook is the full run.
+
 Run as a script to execute notebooks and write them back with their outputs (what is committed):
 
     python tests/_notebook.py notebooks/01_hunting_stability.ipynb [...]
@@ -32,9 +36,24 @@ def plots(source: str) -> bool:
     return bool(_PLOTS.search(source))
 
 
-def execute(path: Path, timeout: int = 300, record_timing: bool = True):
-    """Execute the notebook at ``path`` with a kernel on this interpreter; return the executed notebook."""
+def inject(nb, parameters: dict) -> None:
+    """Insert a cell assigning ``parameters`` after the cell tagged ``parameters``, which must assign each name."""
+    tagged = [i for i, c in enumerate(nb.cells) if "parameters" in c.get("metadata", {}).get("tags", [])]
+    assert len(tagged) == 1, f"the notebook needs exactly one cell tagged 'parameters', it has {len(tagged)}"
+    source = nb.cells[tagged[0]].source
+    missing = [k for k in parameters if not re.search(rf"^{re.escape(k)}\s*=", source, re.MULTILINE)]
+    assert not missing, f"the parameters cell assigns no {missing}: {source!r}"
+    cell = nbformat.v4.new_code_cell("\n".join(f"{k} = {v!r}" for k, v in parameters.items()))
+    cell.metadata["tags"] = ["injected-parameters"]
+    nb.cells.insert(tagged[0] + 1, cell)
+
+
+def execute(path: Path, timeout: int = 300, record_timing: bool = True, parameters: dict | None = None):
+    """Execute the notebook at ``path`` with a kernel on this interpreter; return the executed notebook.
+    ``parameters``: values that replace those of the notebook's ``parameters`` cell (:func:`inject`)."""
     nb = nbformat.read(path, as_version=4)
+    if parameters:
+        inject(nb, parameters)
     client = nbclient.NotebookClient(nb, timeout=timeout, kernel_name="python3", record_timing=record_timing,
                                      resources={"metadata": {"path": str(path.parent)}})
     # run the kernel with this interpreter (the project's venv), whatever "python3" points to elsewhere
@@ -58,9 +77,11 @@ def check(nb) -> None:
                          f"plt.show()): {missing}")
 
 
-def run_notebook(name: str, timeout: int = 300) -> None:
-    """Run ``notebooks/<name>`` and :func:`check` it."""
-    check(execute(NOTEBOOKS / name, timeout=timeout))
+def run_notebook(name: str, timeout: int = 300, parameters: dict | None = None):
+    """Run ``notebooks/<name>`` (with ``parameters``, :func:`inject`), :func:`check` it and return it."""
+    nb = execute(NOTEBOOKS / name, timeout=timeout, parameters=parameters)
+    check(nb)
+    return nb
 
 
 def _cell_seconds(cell) -> float:
