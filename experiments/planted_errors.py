@@ -117,7 +117,10 @@ def plant(p: Plant, timeout: float = 600.0) -> dict:
             return {"name": p.name, "caught": False, "returncode": None, "seconds": 0.0,
                     "why": f"the original text occurs {count} times in {p.path}, not once"}
         target.write_text(text.replace(p.old, p.new), encoding="utf-8")
-        where = subprocess.run([sys.executable, "-c", "import jaxrail; print(jaxrail.__file__)"], cwd=copy,
+        # where the test process will import jaxrail from (an editable install's finder included), without
+        # importing it: finding the package runs none of its code
+        find = "import importlib.util as u; print(u.find_spec('jaxrail').origin)"
+        where = subprocess.run([sys.executable, "-c", find], cwd=copy,
                                env={**os.environ, "PYTHONPATH": str(copy), "JAXRAIL_CACHE_DIR": "off"},
                                capture_output=True, text=True, timeout=timeout).stdout.strip()
         if not where.startswith(str(copy)):
