@@ -5,7 +5,9 @@ the contact parameters linearized at the centre for S1002/UIC60, ``jr.vehicle_wi
 speed of the first-order model's own linearization (``jr.linear_critical_speed``), the
 bifurcation diagram (``jr.bifurcation_diagram``: one ensemble of 2 x speeds runs) with its nonlinear critical speed,
 and the speed ramp-down estimate (``jr.ramp_down_critical_speed``) at two decelerations. Prints a table and writes
-``bifurcation_<profiles>.csv`` and ``bifurcation.png`` to ``--out``.
+``bifurcation_<profiles>.csv`` (the diagram), ``bifurcation.json`` (the critical speeds of both profile sets) and
+``bifurcation.png`` to ``--out``. The CSV and JSON files of the default run are kept in ``docs/results/``, where
+``tests/test_experiment_results.py`` checks the figures the README quotes.
 
 Run: ``python experiments/bifurcation.py --out out/`` (``--quick`` for coarse grids).
 """
@@ -13,6 +15,7 @@ Run: ``python experiments/bifurcation.py --out out/`` (``--quick`` for coarse gr
 from __future__ import annotations
 
 import argparse
+import json
 import time
 from pathlib import Path
 
@@ -63,7 +66,11 @@ def study(name, model, vc_core, grid, ramp, t1, out, y0_large=None):
                np.column_stack([grid, np.asarray(diag.amplitude_large), np.asarray(diag.amplitude_small),
                                 np.asarray(diag.decay_large)]), delimiter=",",
                header="speed_m_s,amplitude_large_m,amplitude_small_m,decay_large", comments="# ")
-    return dict(diag=diag, ramp=rd, vc_core=vc_core, vc_model=vc_model)
+    summary = dict(vc_core=vc_core, vc_model=vc_model, nonlinear_vc=vnl, fold_below=float(lo),
+                   resolution=float(diag.resolution), ramp_decelerations=np.asarray(rd.deceleration).tolist(),
+                   ramp_speeds=np.asarray(rd.critical_speed).tolist(), ramp_extrapolated=float(rd.extrapolated),
+                   t1=t1, n=len(grid))
+    return dict(diag=diag, ramp=rd, vc_core=vc_core, vc_model=vc_model, summary=summary)
 
 
 def main(argv=None):
@@ -101,7 +108,9 @@ def main(argv=None):
     jr.plot.bifurcation(s1002["diag"], s1002["vc_core"], title="S1002 / UIC60", ax=ax[1],
                         model_linear_speed=s1002["vc_model"])
     fig.savefig(out / "bifurcation.png", dpi=120)
-    print(f"\nwrote {out / 'bifurcation.png'} and the CSV files")
+    (out / "bifurcation.json").write_text(json.dumps({"circular": circ["summary"], "s1002_uic60": s1002["summary"]},
+                                                     indent=1))
+    print(f"\nwrote {out / 'bifurcation.png'}, bifurcation.json and the CSV files")
 
 if __name__ == "__main__":
     main()

@@ -11,8 +11,10 @@ vehicle's half clearance, 7 mm), Chartet's creep law at the vehicle's friction c
   a cycle but with the leading wheelset at rest off-centre (mean shift beyond 0.5 mm: steadily against a flange)
   is marked: that is not the centred stable motion.
 
-Writes ``coach_bifurcation.csv`` (speed, amplitudes from both offsets, result codes) and
-``coach_bifurcation.png`` to ``--out``, and prints the table.
+Writes ``coach_bifurcation.csv`` (speed, amplitudes from both offsets, result codes),
+``coach_bifurcation.json`` (the linear and nonlinear critical speeds, the frequency, the grid and the offsets) and
+``coach_bifurcation.png`` to ``--out``, and prints the table. The CSV and JSON files of the default run are kept in
+``docs/results/``, where ``tests/test_experiment_results.py`` checks the figures the README and ``docs/`` quote.
 
 Run: ``python experiments/coach_bifurcation.py --out out`` (defaults: 35 speeds from 50 to 220 m/s, runs of
 6 s; a few minutes on 2 cores).
@@ -22,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import os
 import time
 
@@ -83,6 +86,11 @@ def main(argv=None):
         wr = csv.DictWriter(fh, fieldnames=list(rows[0]))
         wr.writeheader()
         wr.writerows(rows)
+    summary = dict(linear_vc=vc, frequency_hz=freq, nonlinear_vc=vnl, resolution=res, v_lo=args.v_lo,
+                   v_hi=args.v_hi, n=args.n, t1=args.t1, y0_large_mm=1e3 * float(diag.y0_large),
+                   y0_small_mm=1e3 * float(diag.y0_small))
+    with open(os.path.join(args.out, "coach_bifurcation.json"), "w") as fh:
+        json.dump(summary, fh, indent=1)
     fig = jr.plot.bifurcation(diag, model_linear_speed=vc,
                               title="bogie coach, S1002/UIC60 1:40: limit cycles of the leading wheelset")
     fig.savefig(os.path.join(args.out, "coach_bifurcation.png"), dpi=120)

@@ -15,6 +15,8 @@ braked cases, whose centred state is not an equilibrium), the nonlinear critical
 ``jr.bifurcation_diagram`` (lowest grid speed at which a large initial offset ends on a limit cycle: resolution
 the grid step, printed), and the limit-cycle amplitude at 1.1 x the linear critical speed of the unbraked model of
 the same order. Writes ``second_order.csv``, ``second_order.md`` (the table) and ``second_order.png`` to ``--out``.
+The CSV and table of the default run are kept in ``docs/results/``; ``tests/test_experiment_results.py`` checks that
+the README's table is that table.
 
 Run: ``python experiments/second_order.py --out out`` (defaults: 26 speeds from 0.80 to 1.05 x the core V_c, 5 s
 runs, decelerations 0.5, 1 and 2 m/s^2; about 4 minutes on 2 cores, mostly the second-order model's compilation).
