@@ -157,12 +157,15 @@ def _conicity(y, dr, A, method):
     return jnp.reshape(out, jnp.shape(A))
 
 
+@jax.jit
 def _oscillation(y, dr, A):
-    """EN 15302 integral method with its by-products (equilibrium, turning points), vectorized over ``A``."""
+    """EN 15302 integral method with its by-products (equilibrium, turning points), vectorized over ``A``
+    (one compiled program: eagerly, each of its operations would compile alone)."""
     tab = _Table.of(y, dr)
     return jax.vmap(lambda a: _integral(tab, a))(jnp.atleast_1d(A))
 
 
+@jax.jit
 def _half_width(y, dr, level):
     """Amplitude ŷ = (y2 − y1)/2 of the oscillation whose turning points are at the potential ``level``
     (``P`` counted from ``y[0]``, the trapezoid integral of Δr); NaN if a turning point is beyond the table."""

@@ -126,6 +126,12 @@ def _place(wheel, rail, gauge, rail_inclination, flange_back_spacing, rolling_ra
     )
 
 
+@eqx.filter_jit
+def _place_sides(wheels, rails, radii, gauge, rail_inclination, flange_back_spacing):
+    """:func:`_place` of both sides, as one compiled program (eagerly, each of its operations compiles alone)."""
+    return tuple(_place(w, r, gauge, rail_inclination, flange_back_spacing, rr) for w, r, rr in zip(wheels, rails, radii))
+
+
 # jitted for its trace: the solver evaluates the gap some forty times per shift (grid, Newton steps, their
 # derivatives), and JAX then traces it once per argument shape and reuses the trace and its jvp/vmap transforms
 # (the contact table's tracing drops about threefold; the compiled program is the same)
@@ -398,7 +404,8 @@ def contact_geometry(wheel: AbstractWheelProfile, rail: AbstractRailProfile, y: 
     """
     y = jnp.atleast_1d(jnp.asarray(y, dtype=float))
     wheels, rails, radii = _pair(wheel), _pair(rail), _pair(rolling_radius)
-    pl = tuple(_place(w, r, gauge, rail_inclination, flange_back_spacing, rr) for w, r, rr in zip(wheels, rails, radii))
+    f = lambda x: jnp.asarray(x, dtype=float)  # noqa: E731  (arrays: traced, never a static float)
+    pl = _place_sides(wheels, rails, tuple(map(f, radii)), f(gauge), f(rail_inclination), f(flange_back_spacing))
     for r, p in zip(rails, pl):
         if is_concrete(p.rail_u0) and not np.isfinite(float(p.rail_u0)):
             name = getattr(r, "name", type(r).__name__)
