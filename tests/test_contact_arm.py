@@ -42,12 +42,12 @@ def test_tabulated_and_circular_geometry_agree(circles):
     table, veh = circles
     tab = jr.TabulatedGeometry.from_table(table)
     circ = jr.CircularGeometry.from_vehicle(veh)
-    diff = np.abs(np.asarray(jax.vmap(tab)(Y) - jax.vmap(circ)(Y)))  # (41, 8)
+    diff = np.abs(np.asarray(jax.jit(jax.vmap(tab))(Y) - jax.jit(jax.vmap(circ))(Y)))  # (41, 8); one program each
     assert np.all(diff.max(axis=0) < 1e-9), diff.max(axis=0)
     t = table  # at the nodes, the solved table itself: round-off
     raw = jnp.stack([t.height, t.roll, t.gamma_left, t.gamma_right, t.r_left, t.r_right, t.contact_u_left - t.y,
                      t.contact_u_right + t.y], axis=-1)
-    diff_nodes = np.abs(np.asarray(raw - jax.vmap(circ)(t.y)))
+    diff_nodes = np.abs(np.asarray(raw - jax.jit(jax.vmap(circ))(t.y)))
     assert diff_nodes.max() < 1e-13, diff_nodes.max(axis=0)
     # the implicit-derivative paths of the circular geometry return the same array
     np.testing.assert_array_equal(np.asarray(jax.vmap(circ.value_and_slope)(Y)[0]), np.asarray(jax.vmap(circ)(Y)))

@@ -115,7 +115,7 @@ def spin_diagnostics():
             model = jr.FirstOrderModel(veh, creep=law, spin_creep=spin)
             x = model.centred_state()
             states = jnp.stack([x, x.at[0].set(0.004).at[2].set(0.001).at[5].set(0.02).at[7].set(-0.01)])
-            out[name, spin] = jax.vmap(lambda y: model.diagnostics(0.0, y, ARGS))(states)
+            out[name, spin] = jax.jit(jax.vmap(lambda y: model.diagnostics(0.0, y, ARGS)))(states)  # one program
             out[name, "model"] = model
     return veh, states, out
 
@@ -194,7 +194,7 @@ def fields():
         model = jr.FirstOrderModel(veh)  # Chartet(mu = friction), the reference's law
         args = model.solver_args(V)
         f_jax = np.asarray(jax.jit(jax.vmap(lambda y: model.vector_field(0.0, y, args)))(jnp.asarray(STATES)))
-        diag = jax.vmap(lambda y: model.diagnostics(0.0, y, args))(jnp.asarray(STATES))
+        diag = jax.jit(jax.vmap(lambda y: model.diagnostics(0.0, y, args)))(jnp.asarray(STATES))
         kal = jr.contact.kalker_coefficients(1.0, float(veh.poisson))
         npm = NumpyFirstOrder(veh, float(kal[0]), float(kal[1]))
         f_np = np.stack([npm.rhs(0.0, x, V) for x in STATES])
