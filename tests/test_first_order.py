@@ -1,5 +1,8 @@
 """The first-order nonlinear model (52,8): consistency with the linear core (54,23b), energy, gradients, inputs."""
 
+import re
+from pathlib import Path
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -9,6 +12,8 @@ import equinox as eqx
 import jaxrail as jr
 from jaxrail.geometry import CircularGeometry
 from jaxrail import FirstOrderModel, linearize
+
+_README_FLAT = re.sub(r"\s+", " ", (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8"))
 
 
 def _vehicle(gamma0, **kw):
@@ -46,6 +51,9 @@ def test_consistency_with_linear_core_error_shrinks_with_gamma0():
     assert errs[0] < 0.08
     for e_big, e_small in zip(errs, errs[1:]):
         assert 1.5 < e_big / e_small < 2.6
+    # the README quotes these errors at the digits it prints
+    quoted = "with a relative error " + ", ".join(f"{100 * e:.1f} %" for e in errs) + " for"
+    assert quoted in _README_FLAT, quoted
 
 
 def test_linearize_contract_and_hopf_crossing():
@@ -93,6 +101,10 @@ def test_energy_conserved_without_damping_and_creep():
     assert drifts[0] < 1e-3
     assert drifts[1] < 1e-5
     assert drifts[1] < 0.05 * drifts[0]
+    # the README quotes the two drifts at the digits it prints (mantissa and exponent as written there)
+    quoted = " and ".join(f"{m}e{int(x)} (rtol {r})" for (m, x), r in
+                          zip((f"{d:.1e}".split("e") for d in drifts), ("1e-6", "1e-8")))
+    assert f"Energy drift without dampers and creep {quoted} over 5 s" in _README_FLAT, quoted
 
 
 def test_gyroscopic_terms_are_power_neutral():
