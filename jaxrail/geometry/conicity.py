@@ -138,7 +138,14 @@ def equivalent_conicity(table, amplitude: ArrayLike | None = None, *, method: st
         raise ValueError(f"equivalent_conicity: amplitude must be > 0 [m] (got {np.asarray(A)})")
     if interpolation == "monotone":
         y, dr = _refine_monotone(y, dr, int(n))
-    return _conicity(y, dr, A, method)
+    # the amplitudes padded to a power of two (at least 8, with copies of the first): one compiled program serves
+    # every count up to that size, and each amplitude's result is computed on its own (a vmapped lane)
+    flat = jnp.ravel(A)
+    if flat.size == 0:
+        return jnp.reshape(flat, jnp.shape(A))
+    size = max(8, 1 << (flat.size - 1).bit_length())
+    padded = jnp.concatenate([flat, jnp.broadcast_to(flat[:1], (size - flat.size,))])
+    return jnp.reshape(_conicity(y, dr, padded, method)[: flat.size], jnp.shape(A))
 
 
 def _refine_monotone(y, dr, n):
@@ -150,11 +157,10 @@ def _refine_monotone(y, dr, n):
 
 @eqx.filter_jit
 def _conicity(y, dr, A, method):
+    """λe of the table ``(y, dr)`` at each amplitude of the 1-D ``A``."""
     fn = {"integral": _integral, "harmonic": _harmonic, "regression": _regression}[method]
     tab = _Table.of(y, dr)
-    flat = jnp.ravel(A)
-    out = jax.vmap(lambda a: fn(tab, a)["conicity"])(flat)
-    return jnp.reshape(out, jnp.shape(A))
+    return jax.vmap(lambda a: fn(tab, a)["conicity"])(A)
 
 
 @jax.jit
