@@ -154,11 +154,24 @@ class _Map(eqx.Module):
         lg = jnp.where(self.log, self.lo, 1.0) * jnp.exp(jnp.where(self.log, self._span() * s, 0.0))
         return jnp.where(self.log, lg, lin)
 
+    def xs(self, Z) -> np.ndarray:
+        """:meth:`x` of each row of ``Z`` (shape ``(n, len(lo))``), as a NumPy array: one compiled program for every
+        ``n`` up to the next power of two (the rows are padded), instead of one dispatch per operation."""
+        Z = np.asarray(Z, dtype=float)
+        size = max(8, 1 << max(len(Z) - 1, 0).bit_length())
+        padded = np.concatenate([Z, np.zeros((size - len(Z),) + Z.shape[1:])])
+        return np.asarray(_rows_x(self, jnp.asarray(padded)))[: len(Z)]
+
     def z(self, x):
         frac_lin = (x - self.lo) / (self.hi - self.lo)
         frac_log = jnp.log(jnp.where(self.log, x / self.lo, 1.0)) / self._span()
         frac = jnp.clip(jnp.where(self.log, frac_log, frac_lin), 1e-9, 1 - 1e-9)
         return (jnp.log(frac) - jnp.log1p(-frac)) / self.k
+
+
+@jax.jit
+def _rows_x(mp: _Map, Z):
+    return jax.vmap(mp.x)(Z)
 
 
 def _setup(p0, free, bounds):

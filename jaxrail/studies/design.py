@@ -226,7 +226,7 @@ def tune(p0, target, free=("C", "A", "Gamma"), optimizer=None, steps: int = 300,
         last = k
     F = np.array(hist_f)[: last + 1, j]
     ZZ = np.array(hist_Z)[: last + 1, j]
-    X = np.asarray(jax.vmap(mp.x)(jnp.asarray(ZZ)))
+    X = mp.xs(ZZ)
     hist_V = list(np.exp(F) * target)
     loss = F**2 + weight * np.mean((ZZ - np.asarray(z0)) ** 2, axis=1)
     converged = bool(done[j])

@@ -48,36 +48,18 @@ def maximize_critical_speed(p0, free=("C", "A", "Gamma"), *, bounds=None, optimi
     _check_start(float(fn(p0)), "maximize_critical_speed")
     Z = _random_starts(mp, z0, starts, seed)
     sign = 1.0 if minimize else -1.0
-
-    def speed(z):
-        return fn(_apply(p0, free, mp.x(z)))
-
-    def loss_one(z):
-        V = speed(z)
-        ok = jnp.isfinite(V) & (V > 0)
-        return jnp.where(ok, sign * jnp.log(jnp.where(ok, V, 1.0)), jnp.where(jnp.isposinf(V), -sign * 1e3, 1e3))
-
-    speeds = jax.jit(jax.vmap(speed))
-    grads = jax.jit(jax.vmap(jax.grad(lambda z: loss_one(z))))
-
-    @jax.jit
-    def step(Z, state):
-        g = grads(Z)
-        g = jnp.where(jnp.isfinite(g), g, 0.0)
-        updates, state = optimizer_update(optimizer, g, state, Z)
-        return Z + updates, state
-
+    sign_arr = jnp.asarray(sign)
     state = optimizer.init(Z)
-    V = np.asarray(speeds(Z))
-    hV, hX = [V], [np.asarray(jax.vmap(mp.x)(Z))]
+    V = np.asarray(_speeds_b(fn, p0, free, mp, Z))
+    hV, hX = [V], [mp.xs(Z)]
     k = 0
     for k in range(1, int(steps) + 1):
         if not minimize and np.any(np.isposinf(V)):
             break
-        Z, state = step(Z, state)
-        V = np.asarray(speeds(Z))
+        Z, state = _step(optimizer, _loss_grads_b(fn, p0, free, mp, sign_arr, Z), state, Z)
+        V = np.asarray(_speeds_b(fn, p0, free, mp, Z))
         hV.append(V)
-        hX.append(np.asarray(jax.vmap(mp.x)(Z)))
+        hX.append(mp.xs(Z))
     HV, HX = np.array(hV), np.array(hX)
     score = np.where(np.isnan(HV), np.inf, HV if minimize else -HV)  # lower is better; NaN never wins
     best = np.unravel_index(np.argmin(score), score.shape)
@@ -105,6 +87,33 @@ def maximize_critical_speed(p0, free=("C", "A", "Gamma"), *, bounds=None, optimi
                  f"({len(Z)} start(s), {k} steps)"),
     )
     return p_best, hist
+
+
+# compiled once per (speed function, free names, parameter structure, number of starts), not once per call
+@stored_jit
+def _speeds_b(fn, p0, free, mp, Z):
+    """``V_c`` at each row of ``Z`` (the box coordinates of one start)."""
+    return jax.vmap(lambda z: fn(_apply(p0, free, mp.x(z))))(Z)
+
+
+@stored_jit
+def _loss_grads_b(fn, p0, free, mp, sign, Z):
+    """Gradient of the loss ``sign log V_c`` at each row of ``Z`` (an unstable or failed design: a flat 1e3, an
+    always stable one ``-sign 1e3``); non-finite components set to 0."""
+
+    def loss_one(z):
+        V = fn(_apply(p0, free, mp.x(z)))
+        ok = jnp.isfinite(V) & (V > 0)
+        return jnp.where(ok, sign * jnp.log(jnp.where(ok, V, 1.0)), jnp.where(jnp.isposinf(V), -sign * 1e3, 1e3))
+
+    g = jax.vmap(jax.grad(loss_one))(Z)
+    return jnp.where(jnp.isfinite(g), g, 0.0)
+
+
+@eqx.filter_jit
+def _step(optimizer, g, state, Z):
+    updates, state = optimizer_update(optimizer, g, state, Z)
+    return Z + updates, state
 
 
 def solve_parameter(p0, name: str, target, lower, upper, *, rtol: float = 1e-12, speed_fn=None,
