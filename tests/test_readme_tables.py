@@ -64,6 +64,29 @@ def test_readme_conicity_table_row(row):
     assert lam == row[2:8], (lam, row[2:8])
     assert f"{1e3 * float(rep.flange_amplitude):.2f}" == f"{_mm(row[8]):.2f}", (row[8], rep.flange_amplitude)
     assert np.isfinite(rep.flange_amplitude)
+    if row[0] == "1:40, wheels 460/460 mm":
+        _assert_flange_root_jump(rep)
+
+
+def _assert_flange_root_jump(rep):
+    """The README's sentence on the S1002/UIC60 1:40 contact-point jumps: on each wheel the three jumps of the table
+    lie midway between the table points at the |y| it gives, each moves the contact toward that wheel's flange
+    (smaller profile coordinate ``s``), and the first is the size it gives."""
+    text = re.sub(r"\s+", " ", README.read_text(encoding="utf-8"))
+    m = re.search(r"1:40 contact point jumps ([\d.]+) mm across the tread toward the flange at `\|y\| ≈ ([\d.]+) mm`, "
+                  r"hence the high `λe` at small amplitudes, then to the flange root at ([\d.]+) mm and onto the "
+                  r"flange at ([\d.]+) mm", text)
+    assert m, "the README's sentence on the jumps"
+    for side, outward in (("left", 1.0), ("right", -1.0)):
+        jumps = sorted((j for j in rep.jumps if j.side == side and outward * (j.y[0] + j.y[1]) > 0),
+                       key=lambda j: abs(j.y[0] + j.y[1]))
+        at = [f"{1e3 * abs(j.y[0] + j.y[1]) / 2:.2f}" for j in jumps]
+        assert at == [m[2], m[3], m[4]], (side, at)
+        for j in jumps:
+            before, after = j.wheel_s if outward > 0 else j.wheel_s[::-1]  # in the order of the outward motion
+            assert after < before, (side, j)
+        first = jumps[0].wheel_s
+        assert f"{1e3 * abs(first[1] - first[0]):.1f}" == m[1], (side, first)
 
 
 # -- the coach's critical speeds: docs/suspensions.md (two decimals) and the README (one) ---------------------------
