@@ -40,6 +40,10 @@ def _quotes(text: str, phrase: str) -> bool:
     return _flat(phrase) in _flat(text)
 
 
+def _check(text: str, phrase: str) -> None:
+    assert _quotes(text, phrase), f"the text does not say: {phrase}"
+
+
 def _csv(name: str) -> list[dict]:
     with open(RESULTS / name, newline="") as fh:
         return list(csv.DictReader(fh))
@@ -77,13 +81,13 @@ def test_readme_wagon_bifurcation_figures_are_the_experiments(wagon):
     c, s = wagon["circular"], wagon["s1002_uic60"]
     quoted = (f"circular profiles `V_c` = {c['vc_core']:.1f} m/s (linear core) / {c['vc_model']:.1f} m/s (the model "
               f"linearized), `V_nl` in ({c['fold_below']:.1f}, {c['nonlinear_vc']:.1f}] m/s")
-    assert _quotes(README, quoted), quoted
+    _check(README, quoted)
     quoted = (f"S1002/UIC60 `V_c` = {s['vc_core']:.1f} / {s['vc_model']:.1f} m/s, `V_nl` in ({s['fold_below']:.1f}, "
               f"{s['nonlinear_vc']:.1f}] m/s (subcritical)")
-    assert _quotes(README, quoted), quoted
+    _check(README, quoted)
     quoted = (f"extrapolated to zero deceleration): {c['ramp_extrapolated']:.1f} m/s (circular; biased low, the cycle "
               f"collapses slowly near a supercritical Hopf point) and {s['ramp_extrapolated']:.1f} m/s (S1002/UIC60)")
-    assert _quotes(README, quoted), quoted
+    _check(README, quoted)
     # supercritical on circular profiles: the first cycle is found within a grid step of the model's own V_c;
     # subcritical on S1002/UIC60: cycles well below it
     assert abs(c["nonlinear_vc"] - c["vc_model"]) <= c["resolution"]
@@ -97,7 +101,7 @@ def test_readme_wagon_small_cycles_below_the_fold_are_the_experiments(wagon):
     k = int(np.argmax(d["large"] >= 0.1))
     assert d["large"][k] >= 0.1 and d["speed"][k] < wagon["s1002_uic60"]["fold_below"]
     quoted = f"with {d['large'][k]:.1f} mm cycles from {d['speed'][k]:.0f} m/s"
-    assert _quotes(README, quoted), quoted
+    _check(README, quoted)
 
 
 # --- experiments/coach_bifurcation.py ----------------------------------------------------------------------------
@@ -125,9 +129,10 @@ def test_coach_run_is_the_one_the_text_describes(coach):
     grid = coach["speed"][1] - coach["speed"][0]
     assert (coach["n"], coach["v_lo"], coach["v_hi"], coach["t1"]) == (35, 50.0, 220.0, 6.0)
     quoted = (f"runs of {coach['t1']:g} s from {coach['y0_large_mm']:.1f} mm and {coach['y0_small_mm']:.1f} mm")
-    assert _quotes(README, quoted) and _quotes(SUSPENSIONS, quoted), quoted
-    assert _quotes(SUSPENSIONS, f"grid {grid:.0f} m/s from {coach['v_lo']:.0f} to {coach['v_hi']:.0f} m/s")
-    assert _quotes(README, f"{coach['n']} speeds from {coach['v_lo']:.0f} to {coach['v_hi']:.0f} m/s")
+    _check(README, quoted)
+    _check(SUSPENSIONS, quoted)
+    _check(SUSPENSIONS, f"grid {grid:.0f} m/s from {coach['v_lo']:.0f} to {coach['v_hi']:.0f} m/s")
+    _check(README, f"{coach['n']} speeds from {coach['v_lo']:.0f} to {coach['v_hi']:.0f} m/s")
 
 
 def test_coach_critical_speeds_are_the_experiments(coach):
@@ -135,12 +140,11 @@ def test_coach_critical_speeds_are_the_experiments(coach):
     ratio = coach["nonlinear_vc"] / coach["linear_vc"]
     quoted = (f"nonlinear critical speed in ({below:.0f}, {coach['nonlinear_vc']:.0f}] m/s, {ratio:.2f} × the linear "
               f"{coach['linear_vc']:.1f} m/s")
-    assert _quotes(SUSPENSIONS, quoted), quoted
+    _check(SUSPENSIONS, quoted)
     quoted = (f"the nonlinear critical speed lies in ({below:.0f}, {coach['nonlinear_vc']:.0f}] m/s, {ratio:.2f} times "
               f"the linear {coach['linear_vc']:.1f} m/s")
-    assert _quotes(README, quoted), quoted
-    assert _quotes(README, f"A {coach['y0_large_mm']:.1f} mm offset ends on a limit cycle from "
-                           f"{coach['nonlinear_vc']:.0f} m/s")
+    _check(README, quoted)
+    _check(README, f"A {coach['y0_large_mm']:.1f} mm offset ends on a limit cycle from {coach['nonlinear_vc']:.0f} m/s")
 
 
 def test_coach_limit_cycle_amplitudes_are_the_experiments(coach):
@@ -150,21 +154,21 @@ def test_coach_limit_cycle_amplitudes_are_the_experiments(coach):
     v0 = coach["nonlinear_vc"]
     a0, a155 = _at(coach, "large", v0), _at(coach, "large", 155.0)
     quoted = f"limit cycles of the leading wheelset {a0:.1f} mm at {v0:.0f} m/s growing to {a155:.1f} mm at 155 m/s"
-    assert _quotes(SUSPENSIONS, quoted), quoted
-    assert _quotes(README, f"The cycles grow from {a0:.1f} mm at {v0:.0f} m/s to {a155:.1f} mm at 155 m/s")
+    _check(SUSPENSIONS, quoted)
+    _check(README, f"The cycles grow from {a0:.1f} mm at {v0:.0f} m/s to {a155:.1f} mm at 155 m/s")
     root = np.concatenate([coach[side][(coach[side] > 4.0) & ~coach[f"rest_{side}"]] for side in ("large", "small")])
     first_root = min(coach["speed"][coach[side] > 4.0].min() for side in ("large", "small"))
     assert first_root == 160.0 and np.all(coach["large"][coach["speed"] < 160.0] < 4.0)
     quoted = f"then {root.min():.1f}–{root.max():.1f} mm from {first_root:.0f} m/s (flange-root contact)"
-    assert _quotes(SUSPENSIONS, quoted), quoted
+    _check(SUSPENSIONS, quoted)
     quoted = f"then jump to {root.min():.1f}–{root.max():.1f} mm (flange-root contact of the profiles)"
-    assert _quotes(README, quoted), quoted
+    _check(README, quoted)
     cycle_small = coach["small"] >= 0.5
     first_small = coach["speed"][int(np.argmax(cycle_small))]
     later = coach["speed"] >= first_small
     assert np.all(cycle_small[later] | coach["rest_small"][later]), "a cycle or at rest from there on"
-    assert _quotes(SUSPENSIONS, f"from the 0.5 mm offset, cycles from {first_small:.0f} m/s")
-    assert _quotes(README, f"even a 0.5 mm offset grows into a cycle from {first_small:.0f} m/s")
+    _check(SUSPENSIONS, f"from the 0.5 mm offset, cycles from {first_small:.0f} m/s")
+    _check(README, f"even a 0.5 mm offset grows into a cycle from {first_small:.0f} m/s")
 
 
 def test_coach_runs_at_rest_off_centre_are_the_experiments(coach):
@@ -179,11 +183,11 @@ def test_coach_runs_at_rest_off_centre_are_the_experiments(coach):
     quoted = (f"from {first:.0f} to {last:.0f} m/s most runs from the large offset (and some from the small one) end "
               f"at rest off-centre: the leading wheelset steady at {offsets.min():.1f}–{offsets.max():.1f} mm "
               f"against the flange root")
-    assert _quotes(SUSPENSIONS, quoted), quoted
+    _check(SUSPENSIONS, quoted)
     quoted = (f"From {first:.0f} to {last:.0f} m/s most runs from the large offset end without a cycle but at rest "
               f"off-centre, the leading wheelset held steadily at {offsets.min():.1f}–{offsets.max():.1f} mm "
               f"against the flange root")
-    assert _quotes(README, quoted), quoted
+    _check(README, quoted)
 
 
 # --- notebooks/04_suspension_design.ipynb -----------------------------------------------------------------------
@@ -195,4 +199,4 @@ def test_readme_stability_map_range_is_the_notebooks():
     m = re.search(r"4096 points, 0 failed; V_c from ([\d.]+) to ([\d.]+) m/s", printed)
     assert m, "the committed notebook prints the full 64 x 64 map's range"
     quoted = f"`V_c` from {m[1]} to {m[2]} m/s over k_px 2–60 MN/m per axle box × c_yd 20–1000 kN s/m"
-    assert _quotes(README, quoted), quoted
+    _check(README, quoted)
