@@ -37,3 +37,13 @@ def random_parameters(rng, coupled=True):
     )
     d["m_vphi"] = rng.uniform(-0.9, 0.9) * np.sqrt(d["m_phi"]) if coupled else 0.0
     return d
+
+
+def first_crossing(growth, lo, hi, n=400):
+    """First sign change of ``growth(V)`` (e.g. the largest real part of a model's eigenvalues) on ``n`` equidistant
+    speeds in ``[lo, hi]``, polished by brentq: the independent reference for any model's critical speed."""
+    Vs = np.linspace(lo, hi, n)
+    g = np.array([growth(V) for V in Vs])
+    k = int(np.argmax(g > 0))
+    assert k > 0 and g[k] > 0, "no crossing in the scan"
+    return so.brentq(growth, Vs[k - 1], Vs[k], xtol=1e-13, rtol=1e-14)

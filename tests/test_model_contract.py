@@ -7,19 +7,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-import scipy.optimize
 
 import jaxrail as jr
+from _reference import first_crossing
 from _wickens import WickensWheelset, numpy_state_matrix
-
-
-def _numpy_crossing(growth, lo, hi, n=400):
-    """First sign change of ``growth`` on a scan, polished by brentq (an independent reference)."""
-    Vs = np.linspace(lo, hi, n)
-    g = np.array([growth(V) for V in Vs])
-    k = int(np.argmax(g > 0))
-    assert k > 0 and g[k] > 0, "no crossing in the scan"
-    return scipy.optimize.brentq(growth, Vs[k - 1], Vs[k], xtol=1e-13, rtol=1e-14)
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +24,7 @@ def test_wickens_linearization_and_critical_speed_match_numpy(wheelset):
         J = np.asarray(jr.linearize(wheelset, V))
         ref = numpy_state_matrix(wheelset, V)
         assert np.max(np.abs(J - ref)) <= 1e-12 * np.max(np.abs(ref))
-    ref = _numpy_crossing(lambda V: np.max(np.linalg.eigvals(numpy_state_matrix(wheelset, V)).real), 5.0, 200.0)
+    ref = first_crossing(lambda V: np.max(np.linalg.eigvals(numpy_state_matrix(wheelset, V)).real), 5.0, 200.0)
     vc = float(jr.linear_critical_speed(wheelset, 5.0, 200.0))
     print(f"\nWickens wheelset: V_c = {vc:.6f} m/s (numpy scan + brentq {ref:.6f})")
     # Newton on the crossing eigenvalue converges to round-off; brentq's xtol 1e-13
@@ -154,7 +145,7 @@ def test_first_order_linear_critical_speed_scan_limit_and_gradient():
     model = jr.FirstOrderModel(veh)
     vc = float(_lcs(model))
     # independent reference: numpy eigenvalues of the same jacobian on a scan, polished by brentq
-    ref = _numpy_crossing(lambda V: np.max(np.linalg.eigvals(np.asarray(jr.linearize(model, V))).real),
+    ref = first_crossing(lambda V: np.max(np.linalg.eigvals(np.asarray(jr.linearize(model, V))).real),
                           V_MIN, V_MAX, n=120)
     print(f"\nfirst-order model: V_c = {vc:.6f} m/s (numpy scan + brentq {ref:.6f})")
     assert vc == pytest.approx(ref, rel=1e-9)

@@ -16,6 +16,7 @@ import pytest
 
 import jaxrail as jr
 from jaxrail.core.runtime import checks_as_nan
+from _reference import first_crossing
 
 V = 30.0
 RTOL, ATOL = 1e-8, 1e-12
@@ -264,7 +265,7 @@ def test_flexible_track_critical_speeds_are_the_readmes():
     """The README's linear critical speeds of the two-axle wagon at c_r = 2e7 N/m (96.36 m/s first order, 96.76 m/s
     second order, on [20, 250] m/s), at the digits it prints. First order: ``jr.linear_critical_speed`` (the same
     call as tests/test_structured_critical_speed.py, which checks it against the scan). Second order: the first
-    zero crossing of ``max Re lambda`` of ``jr.linearize`` on the same 64-speed grid, bisected to 1e-6 m/s on the
+    zero crossing of ``max Re lambda`` of ``jr.linearize`` on the same 64-speed grid, polished by brentq on the
     host with NumPy's eigenvalues (an independent route to the number that compiles one linearization, not the
     whole search of ``linear_critical_speed``)."""
     soft = jr.examples.two_axle(track_lateral_stiffness=2.0e7)
@@ -275,13 +276,9 @@ def test_flexible_track_critical_speeds_are_the_readmes():
     def growth(speed):
         return np.linalg.eigvals(np.asarray(jr.linearize(so, speed))).real.max()
 
-    grid = np.linspace(20.0, 250.0, 64)
-    k = int(np.argmax([growth(v) > 0 for v in grid]))
-    assert k > 0 and growth(grid[0]) < 0
-    a, b = grid[k - 1], grid[k]
-    while b - a > 1e-6:
-        a, b = (a, 0.5 * (a + b)) if growth(0.5 * (a + b)) > 0 else (0.5 * (a + b), b)
-    assert (f"{v1:.2f}", f"{a:.2f}") == ("96.36", "96.76")
+    assert growth(20.0) < 0
+    v2 = first_crossing(growth, 20.0, 250.0, n=64)
+    assert (f"{v1:.2f}", f"{v2:.2f}") == ("96.36", "96.76")
 
 
 def test_spin_relaxation_rate_is_the_docs():
