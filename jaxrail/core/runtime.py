@@ -53,7 +53,7 @@ import os
 from pathlib import Path
 
 __all__ = ["setup", "XLA_ENV", "CPU_FLAGS", "apply_xla_defaults", "enable_x64", "CACHE_ENV", "default_cache_dir",
-           "cache_dir", "enable_compilation_cache", "stored_jit", "checks_as_nan", "private_apis"]
+           "cache_dir", "enable_compilation_cache", "stored_jit", "padded_length", "checks_as_nan", "private_apis"]
 
 _OFF = frozenset({"0", "off", "false", "no", "none"})
 
@@ -421,6 +421,17 @@ class stored_jit:  # noqa: N801  (a decorator, named like the function decorator
         # this process lowers to a slightly different module than its serialized copy)
         return _Stored(jax.export.deserialize(bytearray(back["exported"])), out["out_tree"], out["out_is_array"],
                        out["out_static"], out["out_weak"])
+
+
+def padded_length(n: int, minimum: int = 8) -> int:
+    """The batch length a compiled program is built for when ``n`` items are padded to it: the next power of two,
+    at least ``minimum``. Padding a batch axis to it lets one program serve every ``n`` up to that length.
+
+    Example:
+        >>> [padded_length(n) for n in (1, 8, 9, 66)]
+        [8, 8, 16, 128]
+    """
+    return max(int(minimum), 1 << max(int(n) - 1, 0).bit_length())
 
 
 def _write_atomic(path: Path, data: bytes) -> None:

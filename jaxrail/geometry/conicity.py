@@ -69,6 +69,7 @@ import numpy as np
 from ..core._custom_types import Array, ArrayLike
 from ..core.checks import is_concrete
 from ..core.interpolation import hermite, monotone_slopes
+from ..core.runtime import padded_length
 
 __all__ = ["STANDARD_AMPLITUDES", "METHODS", "equivalent_conicity", "delta_r_table"]
 
@@ -143,7 +144,7 @@ def equivalent_conicity(table, amplitude: ArrayLike | None = None, *, method: st
     flat = jnp.ravel(A)
     if flat.size == 0:
         return jnp.reshape(flat, jnp.shape(A))
-    size = max(8, 1 << (flat.size - 1).bit_length())
+    size = padded_length(flat.size)
     padded = jnp.concatenate([flat, jnp.broadcast_to(flat[:1], (size - flat.size,))])
     return jnp.reshape(_conicity(y, dr, padded, method)[: flat.size], jnp.shape(A))
 

@@ -26,6 +26,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..analysis.critical_speed import critical_speed, critical_speed_physical
+from ..core.runtime import padded_length
 from ..models.linear import LinearLateral
 from ..vehicle import Vehicle
 from ..vehicle.fields import rule_limits
@@ -158,7 +159,7 @@ class _Map(eqx.Module):
         """:meth:`x` of each row of ``Z`` (shape ``(n, len(lo))``), as a NumPy array: one compiled program for every
         ``n`` up to the next power of two (the rows are padded), instead of one dispatch per operation."""
         Z = np.asarray(Z, dtype=float)
-        size = max(8, 1 << max(len(Z) - 1, 0).bit_length())
+        size = padded_length(len(Z))
         padded = np.concatenate([Z, np.zeros((size - len(Z),) + Z.shape[1:])])
         return np.asarray(_rows_x(self, jnp.asarray(padded)))[: len(Z)]
 
