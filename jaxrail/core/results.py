@@ -23,6 +23,9 @@ name                      code  meaning
 ``derailed``              5     a wheelset left the rails (terminating event of a simulation)
 ``nadal``                 6     the run finished but ``Y/Q`` exceeded Nadal's limit (derailment risk)
 ``error``                 7     a sweep chunk raised an exception; its points carry NaN
+``returned``              8     a limit-cycle branch came back to the centred state
+``incomplete``            9     a limit-cycle branch reached its point limit inside the interval
+``unresolved``            10    a limit-cycle branch ended without a stable cycle (no nonlinear critical speed)
 ========================  ====  ==========================================================================
 
 Example:
@@ -55,12 +58,17 @@ class RESULT(enum.IntEnum):
     derailed = 5
     nadal = 6
     error = 7
+    returned = 8
+    incomplete = 9
+    unresolved = 10
 
 
 # the words: the general ones, and those of a critical-speed result where they differ
 _WORDS = {RESULT.ok: "ok", RESULT.stable: "stable", RESULT.unstable_at_low_speed: "unstable at low speed",
           RESULT.failed: "failed", RESULT.nonfinite: "non-finite", RESULT.derailed: "derailed",
-          RESULT.nadal: "Nadal Y/Q limit exceeded", RESULT.error: "error"}
+          RESULT.nadal: "Nadal Y/Q limit exceeded", RESULT.error: "error",
+          RESULT.returned: "returned to the centred state", RESULT.incomplete: "point limit reached",
+          RESULT.unresolved: "no stable cycle on the branch"}
 _CONTEXT_WORDS = {
     "critical_speed": {RESULT.ok: "crossing", RESULT.stable: "stable at every speed",
                        RESULT.unstable_at_low_speed: "unstable at vanishing speed", RESULT.failed: "failed"},

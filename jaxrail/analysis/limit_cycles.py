@@ -1,0 +1,533 @@
+"""Limit-cycle branches by continuation, and the nonlinear critical speed: the lowest speed of a stable cycle.
+
+A hunting cycle of a vehicle model ``y' = f(y, V)`` (any :class:`~jaxrail.models.AbstractVehicleModel`) is a
+periodic orbit: a state ``x0`` and a period ``T`` with ``phi_T(x0; V) = x0``, where ``phi_T`` is the flow over one
+period. The cycles form a branch in ``(x0, T, V)`` that is born at the Hopf point of the centred state (the linear
+critical speed ``V_c``, :func:`jaxrail.linear_critical_mode`). Here it is followed numerically:
+
+- **Shooting.** ``phi_T`` is ``n_steps`` constant steps of diffrax's Tsit5 (a 5th-order Runge-Kutta method) over
+  the rescaled period ``tau = t / T`` in ``[0, 1]``, written as a ``lax.scan``: the map is smooth in ``x0``, ``T``,
+  ``V`` and every model parameter, forward and reverse differentiable, and its monodromy matrix
+  ``M = d phi_T / d x0`` is one ``jax.jacfwd``. Its error is that of the fixed step, about
+  ``(|lambda|_max T / n_steps)^5`` relative (``|lambda|_max`` the fastest rate of the model, ``T`` the period).
+- **Equations.** Periodicity ``phi_T(x0) - x0 = 0`` (the states of ``cyclic_indices``, coordinates the vector
+  field does not depend on, need not return), the phase condition ``<f(x_prev), x0 - x_prev> = 0`` (a section
+  through the previous cycle) and the pseudo-arclength condition ``<t, z - z_prev> = ds`` in scaled variables
+  ``z = (x0, T, V)``: one millimetre of the leading wheelset's shift, 1 % of the period and 1 % of ``V_c`` are one
+  unit each.
+- **Continuation.** A predictor along the tangent ``t`` (the null vector of the Jacobian, from the last Newton
+  matrix), Newton's method as corrector (one ``jax.jacfwd`` of the shooting map and one LU solve per iteration),
+  and a step ``ds`` that grows after quick convergence and halves after a failure. The first step leaves the
+  Hopf point along the real part of the critical eigenvector.
+- **Per cycle:** speed, period, amplitude per wheelset (half the peak-to-peak lateral shift, refined by a parabola
+  through the three samples at each extreme), the Floquet multipliers (eigenvalues of ``M``; one is 1, the phase
+  shift along the cycle), stability (every other multiplier inside the unit circle), folds (``dV/ds`` changes
+  sign: a multiplier passes +1) and period doublings (a real multiplier passes -1).
+
+The nonlinear critical speed (:func:`nonlinear_critical_speed`) is the lowest speed at which a stable cycle
+exists on the branch born at the first Hopf point: the lowest fold at which the branch becomes stable, or ``V_c``
+where the branch leaves the Hopf point stable and stays above it. The fold is solved as its own system
+``g(y, V) = 0, g_y(y, V) phi = 0, <phi0, phi> = 1`` (``y = (x0, T)``), with ``optimistix``'s Newton solver and the
+implicit function theorem for its derivatives with respect to the model's parameters.
+
+Scope: only the branch connected to the first Hopf point of ``[v_min, v_max]`` is followed; cycles on other
+branches (isolas, branches born at other equilibria) are out of reach of the continuation: the ensemble diagram
+(:func:`jaxrail.bifurcation_diagram`) still finds them. The shooting map is as smooth as the model's right-hand
+side: a deadband flange spring or the kinks of a contact table make the fold's derivatives jump where the cycle
+first touches them (``docs/limit_cycles.md``).
+"""
+
+from __future__ import annotations
+
+import diffrax as dfx
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optimistix as optx
+
+from ..core._custom_types import Array, ArrayLike
+from ..core.checks import as_array
+from ..core.results import RESULT
+from ..core.runtime import stored_jit
+from ..models.base import START_MARGIN, AbstractVehicleModel
+from .linear_stability import _checked_range, _critical_mode, _method_for
+
+__all__ = ["LimitCycleBranch", "limit_cycles", "nonlinear_critical_speed", "NonlinearCriticalSpeed",
+           "nonlinear_critical_mode"]
+
+A_REF = 1e-3  #: the amplitude [m] of the leading wheelset that is one unit of the scaled continuation variables
+_NEWTON_TOL = 1e-9  #: Newton's convergence: largest scaled correction (1 nm on a 1 mm cycle)
+_NEWTON_ITER = 12
+_TRIVIAL = 1e-6  #: a Floquet multiplier this close to 1 may be the trivial one
+
+
+class LimitCycleBranch(eqx.Module):
+    """A branch of limit cycles from :func:`limit_cycles`: ``max_points`` rows, of which the first ``n_points`` hold
+    cycles (the rest NaN, ``False``).
+
+    Fields: ``speed`` [m/s], ``period`` [s], ``amplitude`` (per wheelset) [m], ``state`` (a state on the cycle,
+    where the leading wheelset's shift is near its extreme), ``multipliers`` (Floquet multipliers, complex,
+    largest modulus first, the trivial one included), ``stable``, ``fold`` (the branch turned in speed between the
+    previous cycle and this one), ``period_doubling`` (a real multiplier passed -1 there), ``n_points``,
+    ``hopf_speed`` [m/s] and ``hopf_frequency`` [Hz] of the Hopf point the branch starts from, and ``result``
+    (:class:`jaxrail.RESULT`: ``ok`` the branch left ``[v_start, v_stop]``; ``returned`` it came back to the centred
+    state; ``derailed`` its amplitude passed the flange clearance + 10 mm; ``incomplete`` it reached
+    ``max_points``; ``failed`` the corrector did not converge at the smallest step; ``stable`` no Hopf point in the
+    interval; ``unstable_at_low_speed`` unstable already at the lower speed).
+    """
+
+    speed: Array
+    period: Array
+    amplitude: Array
+    state: Array
+    multipliers: Array
+    stable: Array
+    fold: Array
+    period_doubling: Array
+    n_points: Array
+    hopf_speed: Array
+    hopf_frequency: Array
+    result: Array
+
+    def __repr__(self):
+        from ..core.display import concrete, quantity
+        from ..core.results import results_summary
+
+        if not concrete(self) or np.ndim(self.n_points) > 0:
+            return super().__repr__()
+        n = int(self.n_points)
+        amp = np.asarray(self.amplitude)[:n, 0]
+        v = np.asarray(self.speed)[:n]
+        span = f"{np.nanmin(v):.1f}-{np.nanmax(v):.1f} m/s" if n else "no cycle"
+        return (f"LimitCycleBranch({n} cycles, {span}, amplitude up to {quantity(np.nanmax(amp) if n else np.nan, 'mm', scale=1e3)}, "
+                f"Hopf {quantity(self.hopf_speed, 'm/s')}, {int(np.sum(np.asarray(self.fold)))} fold(s), "
+                f"result: {results_summary(self.result)})")
+
+
+class _Problem(eqx.Module):
+    """The shooting problem of one model: what the periodic unknowns are and how they are scaled."""
+
+    model: AbstractVehicleModel
+    base: Array  # the centred state (the cyclic coordinates keep its values)
+    scale: Array  # (m + 2,) scale of (x0[periodic], T, V)
+    n_steps: int = eqx.field(static=True)
+    periodic: tuple = eqx.field(static=True)
+
+    @property
+    def m(self):
+        return len(self.periodic)
+
+    def full(self, xp):
+        return self.base.at[jnp.asarray(self.periodic)].set(xp)
+
+    def flow(self, xp, T, V, trajectory=False):
+        """``phi_T(x0)`` by ``n_steps`` Tsit5 steps in ``tau = t / T``; with ``trajectory`` also the states."""
+        model = self.model
+        solver = dfx.Tsit5(scan_kind="lax")  # stages by lax.scan: forward and reverse differentiable
+        term = dfx.ODETerm(lambda tau, y, args: T * model.vector_field(T * tau, y, args))
+        args = model.solver_args(V)
+        dt = 1.0 / self.n_steps
+        y0 = self.full(xp)
+        s0 = solver.init(term, 0.0, dt, y0, args)
+
+        def step(carry, k):
+            y, s = carry
+            t0 = k * dt
+            y1, _, _, s1, _ = solver.step(term, t0, t0 + dt, y, args, s, made_jump=False)
+            return (y1, s1), (y1 if trajectory else None)
+
+        (yN, _), ys = jax.lax.scan(step, (y0, s0), jnp.arange(self.n_steps, dtype=float))
+        return (yN, ys) if trajectory else yN
+
+    def periodicity(self, u):
+        """Scaled periodicity residual of the scaled unknowns ``u`` (m + 2,)."""
+        z = u * self.scale
+        xp, T, V = z[:self.m], z[self.m], z[self.m + 1]
+        yN = self.flow(xp, T, V)
+        return (yN[jnp.asarray(self.periodic)] - xp) / self.scale[:self.m]
+
+    def rate(self, u):
+        """Scaled ``f(x0)`` (the phase direction of the cycle through ``x0``)."""
+        z = u * self.scale
+        V = z[self.m + 1]
+        f = self.model.vector_field(jnp.zeros(()), self.full(z[:self.m]), self.model.solver_args(V))
+        return f[jnp.asarray(self.periodic)] / self.scale[:self.m]
+
+    def amplitude(self, u):
+        """Half the peak-to-peak lateral shift of each wheelset over the cycle [m] (parabolic refinement)."""
+        z = u * self.scale
+        xp, T, V = z[:self.m], z[self.m], z[self.m + 1]
+        _, ys = self.flow(xp, T, V, trajectory=True)
+        args = self.model.solver_args(V)
+        shifts = jax.vmap(lambda y: self.model.lateral_shifts(jnp.zeros(()), y, args))(ys)  # (N, nw)
+        return 0.5 * (_peak(shifts) + _peak(-shifts))
+
+
+def _peak(s):
+    """Largest value of each column of periodic samples ``s`` (N, k), refined by the parabola through the largest
+    sample and its two neighbours."""
+    k = jnp.argmax(s, axis=0)
+    n = s.shape[0]
+    cols = jnp.arange(s.shape[1])
+    a, b, c = s[(k - 1) % n, cols], s[k, cols], s[(k + 1) % n, cols]
+    curv = 2 * b - a - c
+    return b + jnp.where(curv > 0, (c - a) ** 2 / (8 * jnp.where(curv > 0, curv, 1.0)), 0.0)
+
+
+def _newton(F, u0):
+    """Newton's method on the square system ``F(u) = 0``: the solution, whether it converged, the iterations and
+    the last Jacobian."""
+    n = u0.shape[0]
+
+    def cond(c):
+        u, du, k, J, ok = c
+        return (k < _NEWTON_ITER) & ~ok & jnp.all(jnp.isfinite(u))
+
+    def body(c):
+        u, du, k, J, ok = c
+        r, J = F(u), jax.jacfwd(F)(u)
+        du = -jnp.linalg.solve(J, r)
+        u = u + du
+        ok = jnp.max(jnp.abs(du)) < _NEWTON_TOL * jnp.maximum(1.0, jnp.max(jnp.abs(u[:-1])))
+        return u, du, k + 1, J, ok
+
+    init = (u0, jnp.full(n, jnp.inf), jnp.zeros((), int), jnp.eye(n), jnp.zeros((), bool))
+    u, du, k, J, ok = jax.lax.while_loop(cond, body, init)
+    return u, ok & jnp.all(jnp.isfinite(u)), k, J
+
+
+def _multipliers(J, m, scale):
+    """Floquet multipliers from the scaled Jacobian's periodicity block: ``M = I + S J S^-1`` (largest first)."""
+    block = J[:m, :m] * scale[:m, None] / scale[None, :m]
+    mu = jnp.linalg.eigvals(jnp.eye(m) + block)
+    return mu[jnp.argsort(-jnp.abs(mu))]
+
+
+def _is_stable(mu):
+    """Every multiplier but the trivial one (the one nearest 1) inside the unit circle."""
+    trivial = jnp.argmin(jnp.abs(mu - 1.0))
+    others = jnp.where(jnp.arange(mu.shape[0]) == trivial, 0.0, jnp.abs(mu))
+    return jnp.max(others) < 1.0 - _TRIVIAL
+
+
+class _Hopf(eqx.Module):
+    speed: Array
+    omega: Array
+    re: Array  # the real and imaginary parts of the critical eigenvector on the periodic states, leading shift 1
+    im: Array
+    result: Array
+
+
+def _hopf(model, v_lo, v_hi, periodic, method, n_scan):
+    """The first Hopf point of ``[v_lo, v_hi]`` and its eigenvector on the periodic states, scaled so that the
+    leading wheelset's shift is ``cos(omega t)`` (a unit amplitude)."""
+    speed, lam, v, w, code = _critical_mode(model, v_lo, v_hi, n_scan, 24, method)
+    ok = code == RESULT.ok
+    n = model.n_state
+    full = jnp.zeros(n, complex).at[jnp.asarray(model.lateral_indices)].set(jnp.where(ok, v, 0.0))
+    # the leading wheelset's shift along the eigenvector (its linear part, by a forward derivative)
+    args = model.solver_args(jnp.where(ok, speed, 1.0))
+    x0 = model.centred_state()
+    shift = lambda d: jax.jvp(lambda x: model.lateral_shifts(jnp.zeros(()), x, args)[0], (x0,), (d,))[1]  # noqa: E731
+    c = shift(jnp.real(full)) + 1j * shift(jnp.imag(full))
+    c = jnp.where(jnp.abs(c) > 0, c, 1.0)
+    full = full / c
+    per = jnp.asarray(periodic)
+    return _Hopf(speed=speed, omega=jnp.abs(jnp.imag(lam)), re=jnp.real(full)[per], im=jnp.imag(full)[per],
+                 result=code)
+
+
+def _problem(model, hopf, n_steps, periodic):
+    mag = jnp.sqrt(hopf.re**2 + hopf.im**2)
+    mag = jnp.maximum(mag, 1e-3 * jnp.max(mag))
+    ok = hopf.result == RESULT.ok
+    T0 = jnp.where(ok, 2 * jnp.pi / jnp.where(ok, hopf.omega, 1.0), 1.0)
+    V0 = jnp.where(ok, hopf.speed, 1.0)
+    scale = jax.lax.stop_gradient(jnp.concatenate([A_REF * mag, jnp.stack([0.01 * T0, 0.01 * V0])]))
+    return _Problem(model=model, base=model.centred_state(), scale=scale, n_steps=n_steps, periodic=periodic)
+
+
+def _continue(prob: _Problem, hopf: _Hopf, v_lo, v_hi, max_points, ds0, ds_max):
+    """Pseudo-arclength continuation from the Hopf point; returns the branch's arrays and the last tangents."""
+    m = prob.m
+    nw = prob.model.n_wheelsets
+    ok0 = hopf.result == RESULT.ok
+    scale = prob.scale
+    T0, V0 = scale[m] * 100.0, scale[m + 1] * 100.0
+    u_h = jnp.concatenate([prob.base[jnp.asarray(prob.periodic)] / scale[:m], jnp.stack([T0, V0]) / scale[m:]])
+    re = hopf.re * A_REF / scale[:m]
+    im = hopf.im * A_REF / scale[:m]
+    t_h = jnp.concatenate([re / jnp.linalg.norm(re), jnp.zeros(2)])
+    p_h = jnp.concatenate([im / jnp.maximum(jnp.linalg.norm(im), 1e-300), jnp.zeros(2)])
+    derail = jnp.max(prob.model.flange_clearance) + START_MARGIN
+    nan = jnp.nan
+
+    def system(u, p, u_ref, t, u_prev, ds):
+        return jnp.concatenate([prob.periodicity(u), jnp.stack([p @ (u - u_ref), t @ (u - u_prev) - ds])])
+
+    def step(c):
+        (k, u, t, ds, p, u_ref, fails, done, code, first_amp, out) = c
+        up = u + ds * t
+        un, conv, iters, J = _newton(lambda v: system(v, p, u_ref, t, u, ds), up)
+        # tangent: the null vector of the periodicity and phase rows, oriented along the previous tangent
+        tn = jnp.linalg.solve(J, jnp.zeros(m + 2).at[-1].set(1.0))
+        tn = tn / jnp.linalg.norm(tn)
+        tn = jnp.where(tn @ t < 0, -tn, tn)
+        conv = conv & jnp.all(jnp.isfinite(tn))
+        amp = jnp.where(conv, prob.amplitude(un), nan)
+        mu = _multipliers(J, m, scale)
+        z = un * scale
+        speed, period = z[m + 1], z[m]
+        # accept
+        fold = (k > 0) & (jnp.sign(tn[m + 1]) != jnp.sign(t[m + 1])) & (t[m + 1] != 0)
+        det_prev = out["det_plus"][jnp.maximum(k - 1, 0)]
+        det_plus = jnp.real(jnp.prod(mu + 1.0))
+        pd = (k > 0) & (jnp.sign(det_plus) != jnp.sign(det_prev))
+        new = dict(speed=speed, period=period, amplitude=amp, state=prob.full(z[:m]), multipliers=mu,
+                   stable=_is_stable(mu), fold=fold, period_doubling=pd, det_plus=det_plus)
+        out_acc = {key: out[key].at[k].set(jnp.where(conv, new[key], out[key][k])) for key in out}
+        out = jax.tree_util.tree_map(lambda a, b: jnp.where(conv, a, b), out_acc, out)
+        lead = amp[0]
+        fa = jnp.where(conv & (k == 0), lead, first_amp)
+        left = (speed < v_lo) | (speed > v_hi)
+        returned = (k > 1) & (lead < 0.5 * fa)
+        derailed = jnp.max(amp) > derail
+        grow = jnp.where(iters <= 3, 1.5, jnp.where(iters <= 6, 1.0, 0.6))
+        ds_acc = jnp.minimum(ds * grow, ds_max)
+        fails = jnp.where(conv, 0, fails + 1)
+        ds_new = jnp.where(conv, ds_acc, 0.5 * ds)
+        kn = jnp.where(conv, k + 1, k)
+        code_acc = jnp.where(left, RESULT.ok, jnp.where(returned, RESULT.returned,
+                                                        jnp.where(derailed, RESULT.derailed, RESULT.incomplete)))
+        stop_acc = conv & (left | returned | derailed | (kn >= max_points))
+        failed = ~conv & (fails >= 6)
+        code = jnp.where(stop_acc, code_acc, jnp.where(failed, RESULT.failed, code))
+        done = stop_acc | failed
+        p_new = prob.rate(un)
+        p_new = p_new / jnp.linalg.norm(p_new)
+        p = jnp.where(conv, jnp.concatenate([p_new, jnp.zeros(2)]), p)
+        u_ref = jnp.where(conv, un, u_ref)
+        return (kn, jnp.where(conv, un, u), jnp.where(conv, tn, t), ds_new, p, u_ref, fails, done, code, fa, out)
+
+    P = max_points
+    out = dict(speed=jnp.full(P, nan), period=jnp.full(P, nan), amplitude=jnp.full((P, nw), nan),
+               state=jnp.full((P, prob.model.n_state), nan), multipliers=jnp.full((P, m), nan + 0j),
+               stable=jnp.zeros(P, bool), fold=jnp.zeros(P, bool), period_doubling=jnp.zeros(P, bool),
+               det_plus=jnp.full(P, nan))
+    code0 = jnp.where(ok0, RESULT.incomplete, hopf.result)
+    init = (jnp.zeros((), int), u_h, t_h, jnp.asarray(ds0, float), p_h, u_h, jnp.zeros((), int), ~ok0, code0,
+            jnp.zeros(()), out)
+    k, u, t, ds, p, u_ref, fails, done, code, fa, out = jax.lax.while_loop(lambda c: ~c[7], step, init)
+    return k, code, out
+
+
+def _periodic_indices(model):
+    cyclic = set(getattr(model, "cyclic_indices", ()))
+    return tuple(i for i in range(model.n_state) if i not in cyclic)
+
+
+def _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
+    periodic = _periodic_indices(model)
+    hopf = _hopf(model, v_lo, v_hi, periodic, method, n_scan)
+    prob = _problem(model, hopf, n_steps, periodic)
+    k, code, out = _continue(prob, hopf, v_lo, v_hi, max_points, ds0, ds_max)
+    out.pop("det_plus")
+    return LimitCycleBranch(n_points=k, hopf_speed=hopf.speed, hopf_frequency=hopf.omega / (2 * jnp.pi),
+                            result=code.astype(jnp.int32), **out), hopf, prob
+
+
+@stored_jit
+def _limit_cycles(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
+    return _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan)[0]
+
+
+def _checked(model, v_start, v_stop, n_steps, max_points, method, name):
+    lo, hi = _checked_range(v_start, v_stop, 2, name)
+    if int(n_steps) < 16:
+        raise ValueError(f"{name}: n_steps must be >= 16 (steps per period of the shooting map).")
+    if int(max_points) < 2:
+        raise ValueError(f"{name}: max_points must be >= 2.")
+    return lo, hi, _method_for(model, method)
+
+
+def limit_cycles(model: AbstractVehicleModel, v_start: ArrayLike, v_stop: ArrayLike, *, n_steps: int = 256,
+                 max_points: int = 80, ds: float = 0.3, ds_max: float = 2.0, n_scan: int = 64,
+                 method: str = "auto") -> LimitCycleBranch:
+    """The branch of limit cycles born at the first Hopf point of ``[v_start, v_stop]`` [m/s], by continuation.
+
+    The Hopf point is the linear critical speed (:func:`jaxrail.linear_critical_mode`, with ``n_scan`` and
+    ``method``); from there periodic orbits are followed by shooting (``n_steps`` Tsit5 steps per period) and
+    pseudo-arclength continuation (first step ``ds``, at most ``ds_max``, in units of about 1 mm of the leading
+    wheelset's amplitude or 1 % of the Hopf speed) until the branch leaves the interval, returns to the centred
+    state, passes the flange clearance + 10 mm or reaches ``max_points`` cycles (see the module docstring for the
+    equations). Works for any model of the contract on a perfect track (time-independent vector field). Pure:
+    ``jit``/``vmap`` compatible (fixed-size output).
+
+    Returns a :class:`LimitCycleBranch` (speeds [m/s], periods [s], amplitudes [m], Floquet multipliers,
+    stability, folds, period doublings, result code).
+
+    Example:
+        >>> branch = jr.limit_cycles(jr.FirstOrderModel(jr.examples.two_axle()), 20.0, 250.0)
+        >>> branch.speed[:branch.n_points], 1e3 * branch.amplitude[:branch.n_points, 0]   # m/s, mm
+    """
+    lo, hi, method = _checked(model, v_start, v_stop, n_steps, max_points, method, "limit_cycles")
+    return _limit_cycles(model, lo, hi, int(n_steps), int(max_points), float(ds), float(ds_max), method,
+                         int(n_scan))
+
+
+class NonlinearCriticalSpeed(eqx.Module):
+    """The nonlinear critical speed with its cycle (:func:`nonlinear_critical_mode`).
+
+    Fields: ``speed`` [m/s] (``inf``: no Hopf point in the interval; ``0``: unstable at ``v_min``; ``nan``: failed
+    or unresolved), ``amplitude`` (per wheelset) [m] and ``period`` [s] of the cycle at that speed (the fold cycle,
+    or 0 amplitude at the Hopf point), ``fold`` (the speed is a fold, not the Hopf point), ``linear_speed`` [m/s]
+    (``V_c``), ``branch`` (the :class:`LimitCycleBranch` it was read from) and ``result``
+    (:class:`jaxrail.RESULT`; ``unresolved``: the branch ended without a stable cycle).
+    """
+
+    speed: Array
+    amplitude: Array
+    period: Array
+    fold: Array
+    linear_speed: Array
+    branch: LimitCycleBranch
+    result: Array
+
+
+def _fold_index(branch: LimitCycleBranch):
+    """Index of the lowest fold at which the branch becomes stable (turns from decreasing to increasing speed),
+    ``-1`` if none; and whether the branch leaves the Hopf point stable, increasing in speed."""
+    P = branch.speed.shape[0]
+    idx = jnp.arange(P)
+    valid = idx < branch.n_points
+    prev_v = jnp.concatenate([branch.speed[:1], branch.speed[:-1]])
+    prev_stable = jnp.concatenate([branch.stable[:1], branch.stable[:-1]])
+    # a minimum of speed along the branch: the point before it is the turning point
+    turn_up = valid & branch.fold & (branch.speed > prev_v) & (branch.stable | prev_stable)
+    cand = jnp.where(turn_up, jnp.minimum(prev_v, branch.speed), jnp.inf)
+    j = jnp.argmin(cand)
+    has = jnp.isfinite(cand[j])
+    # the point nearest the turn: the lower of the two
+    j = jnp.where(prev_v[j] < branch.speed[j], j - 1, j)
+    super_ = (branch.n_points > 0) & branch.stable[0] & (branch.speed[0] >= branch.hopf_speed)
+    return jnp.where(has, j, -1), super_
+
+
+def _fold(prob: _Problem, branch: LimitCycleBranch, j, t_at):
+    """The fold cycle near branch point ``j``: ``optimistix`` Newton on the fold system, implicit derivatives."""
+    m = prob.m
+    scale = prob.scale
+    jj = jnp.maximum(j, 0)
+    z0 = jnp.concatenate([branch.state[jj][jnp.asarray(prob.periodic)], jnp.stack([branch.period[jj],
+                                                                                  branch.speed[jj]])])
+    u0 = jax.lax.stop_gradient(jnp.where(jnp.isfinite(z0), z0, 1.0) / scale)
+    p = jax.lax.stop_gradient(prob.rate(u0))
+    p = p / jnp.linalg.norm(p)
+    phi0 = jax.lax.stop_gradient(t_at[:m + 1] / jnp.linalg.norm(t_at[:m + 1]))
+    phi0 = jnp.where(jnp.all(jnp.isfinite(phi0)), phi0, jnp.zeros(m + 1).at[0].set(1.0))
+
+    def g(y, V, pr):
+        u = jnp.concatenate([y, V[None]])
+        return jnp.concatenate([pr.periodicity(u), (p @ (y[:m] - u0[:m]))[None]])
+
+    def fn(w, pr):
+        y, V, phi = w[:m + 1], w[m + 1], w[m + 2:]
+        gy_phi = jax.jvp(lambda yy: g(yy, V, pr), (y,), (phi,))[1]
+        return jnp.concatenate([g(y, V, pr), gy_phi, (phi0 @ phi - 1.0)[None]])
+
+    w0 = jnp.concatenate([u0, phi0])
+    sol = optx.root_find(fn, optx.Newton(rtol=1e-10, atol=1e-10), w0, args=prob, max_steps=30, throw=False)
+    w = sol.value
+    ok = (sol.result == optx.RESULTS.successful) & jnp.all(jnp.isfinite(w))
+    u = jnp.concatenate([w[:m + 1], w[m + 1][None]])
+    return u * scale, ok, prob.amplitude(u)
+
+
+def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
+    sg = jax.lax.stop_gradient
+    dyn, static = eqx.partition(model, eqx.is_array)
+    frozen = eqx.combine(sg(dyn), static)
+    branch, hopf, prob_sg = _branch(frozen, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan)
+    j, supercritical = _fold_index(branch)
+    # the tangent at the fold point: from the two neighbours of the turn (secant), in scaled variables
+    jj = jnp.clip(j, 0, max_points - 2)
+    m = prob_sg.m
+    per = jnp.asarray(prob_sg.periodic)
+
+    def z_at(i):
+        return jnp.concatenate([branch.state[i][per], jnp.stack([branch.period[i], branch.speed[i]])])
+
+    sec = (z_at(jj + 1) - z_at(jnp.maximum(jj - 1, 0))) / prob_sg.scale
+    prob = eqx.tree_at(lambda p: p.model, prob_sg, model)
+    z, fold_ok, amp = _fold(prob, branch, j, sec)
+    # the Hopf point itself, with the linear critical speed's implicit derivatives
+    vc = _critical_mode(model, v_lo, v_hi, n_scan, 24, method)[0]
+    has_fold = j >= 0
+    code_h = hopf.result
+    nw = model.n_wheelsets
+    speed = jnp.where(has_fold, jnp.where(fold_ok, z[m + 1], jnp.nan), jnp.where(supercritical, vc, jnp.nan))
+    code = jnp.where(code_h != RESULT.ok, code_h,
+                     jnp.where(has_fold, jnp.where(fold_ok, RESULT.ok, RESULT.failed),
+                               jnp.where(supercritical, RESULT.ok,
+                                         jnp.where(branch.result == RESULT.failed, RESULT.failed,
+                                                   RESULT.unresolved))))
+    speed = jnp.where(code_h == RESULT.stable, jnp.inf, jnp.where(code_h == RESULT.unstable_at_low_speed, 0.0,
+                                                                  jnp.where(code == RESULT.ok, speed, jnp.nan)))
+    amplitude = jnp.where(has_fold & fold_ok, amp, jnp.where((code == RESULT.ok) & ~has_fold, 0.0, jnp.nan)
+                          * jnp.ones(nw))
+    period = jnp.where(has_fold & fold_ok, z[m], jnp.where((code == RESULT.ok) & ~has_fold,
+                                                           2 * jnp.pi / hopf.omega, jnp.nan))
+    return NonlinearCriticalSpeed(speed=speed, amplitude=amplitude, period=period, fold=has_fold & fold_ok,
+                                  linear_speed=vc, branch=branch, result=code.astype(jnp.int32))
+
+
+@stored_jit
+def _nonlinear_stored(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
+    return _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan)
+
+
+def nonlinear_critical_mode(model: AbstractVehicleModel, v_min: ArrayLike, v_max: ArrayLike, *, n_steps: int = 256,
+                            max_points: int = 80, ds: float = 0.3, ds_max: float = 2.0, n_scan: int = 64,
+                            method: str = "auto") -> NonlinearCriticalSpeed:
+    """The nonlinear critical speed with its fold cycle and branch (:class:`NonlinearCriticalSpeed`); the arguments
+    and the definition are those of :func:`nonlinear_critical_speed`.
+
+    Example:
+        >>> res = jr.nonlinear_critical_mode(jr.FirstOrderModel(jr.examples.two_axle()), 20.0, 250.0)
+        >>> res.speed, 1e3 * res.amplitude    # m/s, mm
+    """
+    lo, hi, method = _checked(model, v_min, v_max, n_steps, max_points, method, "nonlinear_critical_speed")
+    return _nonlinear_stored(model, lo, hi, int(n_steps), int(max_points), float(ds), float(ds_max), method,
+                             int(n_scan))
+
+
+def nonlinear_critical_speed(model: AbstractVehicleModel, v_min: ArrayLike, v_max: ArrayLike, *,
+                             n_steps: int = 256, max_points: int = 80, ds: float = 0.3, ds_max: float = 2.0,
+                             n_scan: int = 64, method: str = "auto") -> Array:
+    """Nonlinear critical speed [m/s]: the lowest speed in ``[v_min, v_max]`` at which a stable limit cycle exists
+    on the branch born at the first Hopf point of the interval.
+
+    - A subcritical Hopf point (the unstable cycles start below ``V_c``): the lowest fold of the branch at which it
+      becomes stable, solved as a fold of the shooting map (module docstring).
+    - A supercritical one (the branch leaves the Hopf point stable, upward in speed, and does not fold back below
+      it): ``V_c`` itself.
+    - ``inf`` with no Hopf point in the interval, ``0`` when the centred state is unstable at ``v_min``, ``nan``
+      when the continuation fails or the branch leaves the interval (or derails, or returns to the centred state)
+      without a stable cycle (:func:`nonlinear_critical_mode` gives the result code).
+
+    Derivatives with respect to the model's parameters come from the implicit function theorem on the fold system
+    (or on the Hopf condition): ``jax.grad`` works; the continuation itself is not differentiated. Cycles on
+    branches not connected to the first Hopf point are out of its scope (use :func:`jaxrail.bifurcation_diagram`).
+    The arguments are those of :func:`limit_cycles`. ``jit``/``vmap``/``grad`` compatible.
+
+    Validity: a perfect track; the fold's derivatives need a right-hand side twice differentiable along the fold
+    cycle (see ``docs/limit_cycles.md`` for flange deadbands and contact tables).
+
+    Example:
+        >>> model = jr.FirstOrderModel(jr.examples.two_axle())
+        >>> jr.nonlinear_critical_speed(model, 20.0, 250.0)                        # m/s
+        >>> jax.grad(lambda m: jr.nonlinear_critical_speed(m, 20.0, 250.0))(model)   # d V_nl / d parameters
+    """
+    return nonlinear_critical_mode(model, v_min, v_max, n_steps=n_steps, max_points=max_points, ds=ds,
+                                   ds_max=ds_max, n_scan=n_scan, method=method).speed
