@@ -69,7 +69,8 @@ class LimitCycleBranch(eqx.Module):
     Fields: ``speed`` [m/s], ``period`` [s], ``amplitude`` (per wheelset) [m], ``state`` (a state on the cycle,
     where the leading wheelset's shift is near its extreme), ``multipliers`` (Floquet multipliers, complex,
     largest modulus first, the trivial one included), ``stable``, ``fold`` (the branch turned in speed between the
-    previous cycle and this one), ``period_doubling`` (a real multiplier passed -1 there), ``n_points``,
+    previous cycle and this one), ``period_doubling`` (a real multiplier passed -1 there), ``flange_contact`` (a
+    wheelset's amplitude exceeds the flange clearance), ``n_points``,
     ``hopf_speed`` [m/s] and ``hopf_frequency`` [Hz] of the Hopf point the branch starts from, and ``result``
     (:class:`jaxrail.RESULT`: ``ok`` the branch left ``[v_start, v_stop]``; ``returned`` it came back to the centred
     state; ``derailed`` its amplitude passed the flange clearance + 10 mm; ``incomplete`` it reached
@@ -85,6 +86,7 @@ class LimitCycleBranch(eqx.Module):
     stable: Array
     fold: Array
     period_doubling: Array
+    flange_contact: Array
     n_points: Array
     hopf_speed: Array
     hopf_frequency: Array
@@ -124,7 +126,7 @@ class _Problem(eqx.Module):
     def flow(self, xp, T, V, trajectory=False):
         """``phi_T(x0)`` by ``n_steps`` Tsit5 steps in ``tau = t / T``; with ``trajectory`` also the states."""
         model = self.model
-        solver = dfx.Tsit5(scan_kind="lax")  # stages by lax.scan: forward and reverse differentiable
+        solver = dfx.Tsit5(scan_kind="bounded")  # stages in a bounded loop: forward and reverse differentiable
         term = dfx.ODETerm(lambda tau, y, args: T * model.vector_field(T * tau, y, args))
         args = model.solver_args(V)
         dt = 1.0 / self.n_steps
@@ -175,31 +177,34 @@ def _peak(s):
     return b + jnp.where(curv > 0, (c - a) ** 2 / (8 * jnp.where(curv > 0, curv, 1.0)), 0.0)
 
 
-def _newton(F, u0):
-    """Newton's method on the square system ``F(u) = 0``: the solution, whether it converged, the iterations and
-    the last Jacobian."""
-    n = u0.shape[0]
+def _broyden(F, u0, J):
+    """Broyden's method on the square system ``F(u) = 0`` from the matrix ``J`` (the Jacobian at a nearby point),
+    with a rank-one update per iteration and no new differentiation: the solution, whether it converged and the
+    iterations. It gives up when a correction does not shrink."""
 
     def cond(c):
-        u, du, k, J, ok = c
-        return (k < _NEWTON_ITER) & ~ok & jnp.all(jnp.isfinite(u))
+        u, r, J, step, k, ok, bad = c
+        return (k < _NEWTON_ITER) & ~ok & ~bad
 
     def body(c):
-        u, du, k, J, ok = c
-        r, J = F(u), jax.jacfwd(F)(u)
+        u, r, J, step, k, ok, bad = c
         du = -jnp.linalg.solve(J, r)
+        size = jnp.max(jnp.abs(du))
         u = u + du
-        ok = jnp.max(jnp.abs(du)) < _NEWTON_TOL * jnp.maximum(1.0, jnp.max(jnp.abs(u[:-1])))
-        return u, du, k + 1, J, ok
+        rn = F(u)
+        J = J + jnp.outer(rn, du) / jnp.maximum(du @ du, 1e-300)  # J du = -r: the secant condition J' du = rn - r
+        ok = size < _NEWTON_TOL * jnp.maximum(1.0, jnp.max(jnp.abs(u[:-2])))
+        bad = ~jnp.isfinite(size) | ((k > 0) & (size > 0.9 * step))
+        return u, rn, J, size, k + 1, ok, bad
 
-    init = (u0, jnp.full(n, jnp.inf), jnp.zeros((), int), jnp.eye(n), jnp.zeros((), bool))
-    u, du, k, J, ok = jax.lax.while_loop(cond, body, init)
-    return u, ok & jnp.all(jnp.isfinite(u)), k, J
+    init = (u0, F(u0), J, jnp.full((), jnp.inf), jnp.zeros((), int), jnp.zeros((), bool), jnp.zeros((), bool))
+    u, _, _, _, k, ok, bad = jax.lax.while_loop(cond, body, init)
+    return u, ok & ~bad & jnp.all(jnp.isfinite(u)), k
 
 
-def _multipliers(J, m, scale):
-    """Floquet multipliers from the scaled Jacobian's periodicity block: ``M = I + S J S^-1`` (largest first)."""
-    block = J[:m, :m] * scale[:m, None] / scale[None, :m]
+def _multipliers(Jg, m, scale):
+    """Floquet multipliers from the scaled periodicity Jacobian: ``M = I + S Jg S^-1`` (largest modulus first)."""
+    block = Jg[:, :m] * scale[:m, None] / scale[None, :m]
     mu = jnp.linalg.eigvals(jnp.eye(m) + block)
     return mu[jnp.argsort(-jnp.abs(mu))]
 
@@ -248,8 +253,37 @@ def _problem(model, hopf, n_steps, periodic):
     return _Problem(model=model, base=model.centred_state(), scale=scale, n_steps=n_steps, periodic=periodic)
 
 
+def _system(prob, u, p, u_ref, t, u_prev, ds):
+    """Periodicity, phase and pseudo-arclength residuals (m + 2,) of the scaled unknowns ``u``."""
+    return jnp.concatenate([prob.periodicity(u), jnp.stack([p @ (u - u_ref), t @ (u - u_prev) - ds])])
+
+
+def _phase(prob, u):
+    """The phase row at the cycle through ``u``: its unit rate ``f(x0)`` (zeros for ``T``, ``V``)."""
+    r = prob.rate(u)
+    return jnp.concatenate([r / jnp.linalg.norm(r), jnp.zeros(2)])
+
+
+def _tangent(Jg, p, t):
+    """The branch's unit tangent: the null vector of the periodicity and phase rows, oriented along ``t``."""
+    tn = jnp.linalg.solve(jnp.concatenate([Jg, p[None], t[None]]), jnp.zeros(t.shape[0]).at[-1].set(1.0))
+    tn = tn / jnp.linalg.norm(tn)
+    return jnp.where(tn @ t < 0, -tn, tn)
+
+
+def _corrected(prob, u, t, Jg, p, ds):
+    """The cycle a pseudo-arclength step ``ds`` from ``u`` along ``t``: Broyden's corrector from the periodicity
+    Jacobian ``Jg`` of ``u``, then the Jacobian and tangent at the new cycle."""
+    J = jnp.concatenate([Jg, p[None], t[None]])
+    un, conv, iters = _broyden(lambda v: _system(prob, v, p, u, t, u, ds), u + ds * t, J)
+    Jn = jax.jacfwd(prob.periodicity)(un)
+    pn = _phase(prob, un)
+    tn = _tangent(Jn, pn, t)
+    return un, conv & jnp.all(jnp.isfinite(tn)) & jnp.all(jnp.isfinite(Jn)), iters, Jn, pn, tn
+
+
 def _continue(prob: _Problem, hopf: _Hopf, v_lo, v_hi, max_points, ds0, ds_max):
-    """Pseudo-arclength continuation from the Hopf point; returns the branch's arrays and the last tangents."""
+    """Pseudo-arclength continuation from the Hopf point: the branch's arrays, scaled unknowns and tangents."""
     m = prob.m
     nw = prob.model.n_wheelsets
     ok0 = hopf.result == RESULT.ok
@@ -260,81 +294,73 @@ def _continue(prob: _Problem, hopf: _Hopf, v_lo, v_hi, max_points, ds0, ds_max):
     im = hopf.im * A_REF / scale[:m]
     t_h = jnp.concatenate([re / jnp.linalg.norm(re), jnp.zeros(2)])
     p_h = jnp.concatenate([im / jnp.maximum(jnp.linalg.norm(im), 1e-300), jnp.zeros(2)])
-    derail = jnp.max(prob.model.flange_clearance) + START_MARGIN
+    # at the Hopf point itself the centred state is a cycle of every period and speed (zero columns for T and V):
+    # the first chord matrix is taken at the first predictor instead
+    J_h = jax.jacfwd(prob.periodicity)(u_h + ds0 * t_h)
+    clearance = jnp.max(prob.model.flange_clearance)
+    derail = clearance + START_MARGIN
     nan = jnp.nan
 
-    def system(u, p, u_ref, t, u_prev, ds):
-        return jnp.concatenate([prob.periodicity(u), jnp.stack([p @ (u - u_ref), t @ (u - u_prev) - ds])])
-
     def step(c):
-        (k, u, t, ds, p, u_ref, fails, done, code, first_amp, out) = c
-        up = u + ds * t
-        un, conv, iters, J = _newton(lambda v: system(v, p, u_ref, t, u, ds), up)
-        # tangent: the null vector of the periodicity and phase rows, oriented along the previous tangent
-        tn = jnp.linalg.solve(J, jnp.zeros(m + 2).at[-1].set(1.0))
-        tn = tn / jnp.linalg.norm(tn)
-        tn = jnp.where(tn @ t < 0, -tn, tn)
-        conv = conv & jnp.all(jnp.isfinite(tn))
+        (k, u, t, Jg, p, ds, fails, done, code, first_amp, out) = c
+        un, conv, iters, Jn, pn, tn = _corrected(prob, u, t, Jg, p, ds)
         amp = jnp.where(conv, prob.amplitude(un), nan)
-        mu = _multipliers(J, m, scale)
+        mu = _multipliers(Jn, m, scale)
         z = un * scale
-        speed, period = z[m + 1], z[m]
-        # accept
+        speed = z[m + 1]
         fold = (k > 0) & (jnp.sign(tn[m + 1]) != jnp.sign(t[m + 1])) & (t[m + 1] != 0)
-        det_prev = out["det_plus"][jnp.maximum(k - 1, 0)]
         det_plus = jnp.real(jnp.prod(mu + 1.0))
-        pd = (k > 0) & (jnp.sign(det_plus) != jnp.sign(det_prev))
-        new = dict(speed=speed, period=period, amplitude=amp, state=prob.full(z[:m]), multipliers=mu,
-                   stable=_is_stable(mu), fold=fold, period_doubling=pd, det_plus=det_plus)
-        out_acc = {key: out[key].at[k].set(jnp.where(conv, new[key], out[key][k])) for key in out}
-        out = jax.tree_util.tree_map(lambda a, b: jnp.where(conv, a, b), out_acc, out)
+        pd = (k > 0) & (jnp.sign(det_plus) != jnp.sign(out["det_plus"][jnp.maximum(k - 1, 0)]))
+        new = dict(speed=speed, period=z[m], amplitude=amp, state=prob.full(z[:m]), multipliers=mu,
+                   stable=_is_stable(mu), fold=fold, period_doubling=pd, flange_contact=jnp.max(amp) > clearance,
+                   det_plus=det_plus, u=un, t=tn)
+        out = {key: jnp.where(conv, out[key].at[k].set(new[key]), out[key]) for key in out}
         lead = amp[0]
         fa = jnp.where(conv & (k == 0), lead, first_amp)
         left = (speed < v_lo) | (speed > v_hi)
         returned = (k > 1) & (lead < 0.5 * fa)
         derailed = jnp.max(amp) > derail
-        grow = jnp.where(iters <= 3, 1.5, jnp.where(iters <= 6, 1.0, 0.6))
-        ds_acc = jnp.minimum(ds * grow, ds_max)
+        grow = jnp.where(iters <= 4, 1.5, jnp.where(iters <= 7, 1.0, 0.6))
         fails = jnp.where(conv, 0, fails + 1)
-        ds_new = jnp.where(conv, ds_acc, 0.5 * ds)
+        ds_new = jnp.where(conv, jnp.minimum(ds * grow, ds_max), 0.5 * ds)
         kn = jnp.where(conv, k + 1, k)
         code_acc = jnp.where(left, RESULT.ok, jnp.where(returned, RESULT.returned,
                                                         jnp.where(derailed, RESULT.derailed, RESULT.incomplete)))
         stop_acc = conv & (left | returned | derailed | (kn >= max_points))
         failed = ~conv & (fails >= 6)
         code = jnp.where(stop_acc, code_acc, jnp.where(failed, RESULT.failed, code))
-        done = stop_acc | failed
-        p_new = prob.rate(un)
-        p_new = p_new / jnp.linalg.norm(p_new)
-        p = jnp.where(conv, jnp.concatenate([p_new, jnp.zeros(2)]), p)
-        u_ref = jnp.where(conv, un, u_ref)
-        return (kn, jnp.where(conv, un, u), jnp.where(conv, tn, t), ds_new, p, u_ref, fails, done, code, fa, out)
+        keep = lambda a, b: jnp.where(conv, a, b)  # noqa: E731
+        return (kn, keep(un, u), keep(tn, t), keep(Jn, Jg), keep(pn, p), ds_new, fails, stop_acc | failed, code,
+                fa, out)
 
     P = max_points
     out = dict(speed=jnp.full(P, nan), period=jnp.full(P, nan), amplitude=jnp.full((P, nw), nan),
                state=jnp.full((P, prob.model.n_state), nan), multipliers=jnp.full((P, m), nan + 0j),
                stable=jnp.zeros(P, bool), fold=jnp.zeros(P, bool), period_doubling=jnp.zeros(P, bool),
-               det_plus=jnp.full(P, nan))
+               flange_contact=jnp.zeros(P, bool), det_plus=jnp.full(P, nan), u=jnp.full((P, m + 2), nan),
+               t=jnp.full((P, m + 2), nan))
     code0 = jnp.where(ok0, RESULT.incomplete, hopf.result)
-    init = (jnp.zeros((), int), u_h, t_h, jnp.asarray(ds0, float), p_h, u_h, jnp.zeros((), int), ~ok0, code0,
+    init = (jnp.zeros((), int), u_h, t_h, J_h, p_h, jnp.asarray(ds0, float), jnp.zeros((), int), ~ok0, code0,
             jnp.zeros(()), out)
-    k, u, t, ds, p, u_ref, fails, done, code, fa, out = jax.lax.while_loop(lambda c: ~c[7], step, init)
+    k, *_, code, fa, out = jax.lax.while_loop(lambda c: ~c[7], step, init)
     return k, code, out
 
 
 def _periodic_indices(model):
-    cyclic = set(getattr(model, "cyclic_indices", ()))
+    cyclic = set(model.cyclic_indices)
     return tuple(i for i in range(model.n_state) if i not in cyclic)
 
 
 def _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
+    """The branch, its Hopf point, the shooting problem and the internal arrays (scaled unknowns, tangents)."""
     periodic = _periodic_indices(model)
     hopf = _hopf(model, v_lo, v_hi, periodic, method, n_scan)
     prob = _problem(model, hopf, n_steps, periodic)
     k, code, out = _continue(prob, hopf, v_lo, v_hi, max_points, ds0, ds_max)
-    out.pop("det_plus")
-    return LimitCycleBranch(n_points=k, hopf_speed=hopf.speed, hopf_frequency=hopf.omega / (2 * jnp.pi),
-                            result=code.astype(jnp.int32), **out), hopf, prob
+    inner = {key: out.pop(key) for key in ("det_plus", "u", "t")}
+    branch = LimitCycleBranch(n_points=k, hopf_speed=hopf.speed, hopf_frequency=hopf.omega / (2 * jnp.pi),
+                              result=code.astype(jnp.int32), **out)
+    return branch, hopf, prob, inner
 
 
 @stored_jit
@@ -380,9 +406,9 @@ class NonlinearCriticalSpeed(eqx.Module):
     """The nonlinear critical speed with its cycle (:func:`nonlinear_critical_mode`).
 
     Fields: ``speed`` [m/s] (``inf``: no Hopf point in the interval; ``0``: unstable at ``v_min``; ``nan``: failed
-    or unresolved), ``amplitude`` (per wheelset) [m] and ``period`` [s] of the cycle at that speed (the fold cycle,
-    or 0 amplitude at the Hopf point), ``fold`` (the speed is a fold, not the Hopf point), ``linear_speed`` [m/s]
-    (``V_c``), ``branch`` (the :class:`LimitCycleBranch` it was read from) and ``result``
+    or unresolved), ``amplitude`` (per wheelset) [m] and ``period`` [s] of the cycle at that speed (the fold cycle;
+    0 amplitude at a supercritical Hopf point), ``fold`` (the speed is a fold, not the Hopf point),
+    ``linear_speed`` [m/s] (``V_c``), ``branch`` (the :class:`LimitCycleBranch` it was read from) and ``result``
     (:class:`jaxrail.RESULT`; ``unresolved``: the branch ended without a stable cycle).
     """
 
@@ -396,95 +422,136 @@ class NonlinearCriticalSpeed(eqx.Module):
 
 
 def _fold_index(branch: LimitCycleBranch):
-    """Index of the lowest fold at which the branch becomes stable (turns from decreasing to increasing speed),
-    ``-1`` if none; and whether the branch leaves the Hopf point stable, increasing in speed."""
+    """Index of the branch point just after the lowest fold at which the branch turns up in speed and becomes
+    stable (``-1`` if none); and whether the branch leaves the Hopf point stable and upward in speed."""
     P = branch.speed.shape[0]
     idx = jnp.arange(P)
-    valid = idx < branch.n_points
+    valid = (idx < branch.n_points) & (idx > 0)
     prev_v = jnp.concatenate([branch.speed[:1], branch.speed[:-1]])
     prev_stable = jnp.concatenate([branch.stable[:1], branch.stable[:-1]])
-    # a minimum of speed along the branch: the point before it is the turning point
     turn_up = valid & branch.fold & (branch.speed > prev_v) & (branch.stable | prev_stable)
     cand = jnp.where(turn_up, jnp.minimum(prev_v, branch.speed), jnp.inf)
     j = jnp.argmin(cand)
-    has = jnp.isfinite(cand[j])
-    # the point nearest the turn: the lower of the two
-    j = jnp.where(prev_v[j] < branch.speed[j], j - 1, j)
-    super_ = (branch.n_points > 0) & branch.stable[0] & (branch.speed[0] >= branch.hopf_speed)
-    return jnp.where(has, j, -1), super_
+    supercritical = (branch.n_points > 0) & branch.stable[0] & (branch.speed[0] >= branch.hopf_speed)
+    return jnp.where(jnp.isfinite(cand[j]), j, -1), supercritical
 
 
-def _fold(prob: _Problem, branch: LimitCycleBranch, j, t_at):
-    """The fold cycle near branch point ``j``: ``optimistix`` Newton on the fold system, implicit derivatives."""
+_FOLD_ITER = 12  #: regula falsi steps on dV/ds along the branch
+
+
+def _fold_on_branch(prob: _Problem, inner, j):
+    """The fold between branch points ``j - 1`` and ``j``: the zero of the tangent's speed component ``dV/ds`` along
+    the branch, by regula falsi (Illinois) on the pseudo-arclength from point ``j - 1``; the scaled unknowns, the
+    periodicity Jacobian and the phase row there."""
     m = prob.m
-    scale = prob.scale
-    jj = jnp.maximum(j, 0)
-    z0 = jnp.concatenate([branch.state[jj][jnp.asarray(prob.periodic)], jnp.stack([branch.period[jj],
-                                                                                  branch.speed[jj]])])
-    u0 = jax.lax.stop_gradient(jnp.where(jnp.isfinite(z0), z0, 1.0) / scale)
-    p = jax.lax.stop_gradient(prob.rate(u0))
-    p = p / jnp.linalg.norm(p)
-    phi0 = jax.lax.stop_gradient(t_at[:m + 1] / jnp.linalg.norm(t_at[:m + 1]))
-    phi0 = jnp.where(jnp.all(jnp.isfinite(phi0)), phi0, jnp.zeros(m + 1).at[0].set(1.0))
+    a = jnp.maximum(j - 1, 0)
+    ua, ta = inner["u"][a], inner["t"][a]
+    ub = inner["u"][jnp.maximum(j, 0)]
+    ok = (j > 0) & jnp.all(jnp.isfinite(ua)) & jnp.all(jnp.isfinite(ub))
+    ua = jnp.where(ok, ua, jnp.ones(m + 2))  # a placeholder where there is no fold (its result is not used)
+    ta = jnp.where(ok, ta, jnp.zeros(m + 2).at[0].set(1.0))
+    Ja = jax.jacfwd(prob.periodicity)(ua)
+    pa = _phase(prob, ua)
+
+    def at(sigma):
+        un, conv, _, Jn, pn, tn = _corrected(prob, ua, ta, Ja, pa, sigma)
+        return un, conv, Jn, pn, tn[m + 1]
+
+    s_b = jnp.where(ok, ta @ (ub - ua), 1.0)
+    h_a = ta[m + 1]
+    _, _, _, _, h_b = at(s_b)
+
+    def body(i, c):
+        s0, h0, s1, h1, side, best = c
+        s = jnp.where(h1 != h0, s1 - h1 * (s1 - s0) / jnp.where(h1 != h0, h1 - h0, 1.0), 0.5 * (s0 + s1))
+        s = jnp.clip(s, jnp.minimum(s0, s1), jnp.maximum(s0, s1))
+        _, _, _, _, h = at(s)
+        same = jnp.sign(h) == jnp.sign(h1)
+        # Illinois: halve the value kept at the end that stays, so that both ends move
+        h0n = jnp.where(same, jnp.where(side == 1, 0.5 * h0, h0), h1)
+        s0n = jnp.where(same, s0, s1)
+        return s0n, h0n, s, h, jnp.where(same, 1, -1), s
+
+    c = jax.lax.fori_loop(0, _FOLD_ITER, body, (jnp.zeros(()), h_a, s_b, h_b, jnp.zeros((), int), s_b))
+    un, conv, Jn, pn, _ = at(c[5])
+    return un, conv & ok, Jn, pa
+
+
+def _fold_speed(prob: _Problem, u, Jg, p):
+    """The fold's speed [m/s] with its implicit derivatives: at a fold ``g_y`` is singular with left null vector
+    ``psi``, and ``dV/dp = -psi^T g_p / psi^T g_V`` (first derivatives only)."""
+    m = prob.m
+    sg = jax.lax.stop_gradient
+    u, Jg, p = sg(u), sg(Jg), sg(p)
+    gy = jnp.concatenate([Jg[:, :m + 1], p[None, :m + 1]])
+    gV = jnp.concatenate([Jg[:, m + 1], jnp.zeros(1)])
+    U, _, _ = jnp.linalg.svd(gy)
+    psi = U[:, -1]
+    r = prob.periodicity(u)  # depends on the model's parameters only
+    dv = -(psi[:m] @ (r - sg(r))) / (psi @ gV)
+    return (u[m + 1] + dv) * prob.scale[m + 1]
+
+
+def _fold_polish(prob: _Problem, u, t, p):
+    """The fold cycle as the solution of ``g = 0, g_y phi = 0, <phi0, phi> = 1`` (optimistix Newton from the fold
+    found on the branch), so that the cycle's amplitude and period have implicit derivatives too."""
+    m = prob.m
+    sg = jax.lax.stop_gradient
+    u0, p = sg(u), sg(p)
+    phi0 = sg(t[:m + 1] / jnp.linalg.norm(t[:m + 1]))
 
     def g(y, V, pr):
-        u = jnp.concatenate([y, V[None]])
-        return jnp.concatenate([pr.periodicity(u), (p @ (y[:m] - u0[:m]))[None]])
+        return jnp.concatenate([pr.periodicity(jnp.concatenate([y, V[None]])), (p[:m + 1] @ (y - u0[:m + 1]))[None]])
 
     def fn(w, pr):
         y, V, phi = w[:m + 1], w[m + 1], w[m + 2:]
         gy_phi = jax.jvp(lambda yy: g(yy, V, pr), (y,), (phi,))[1]
         return jnp.concatenate([g(y, V, pr), gy_phi, (phi0 @ phi - 1.0)[None]])
 
-    w0 = jnp.concatenate([u0, phi0])
-    sol = optx.root_find(fn, optx.Newton(rtol=1e-10, atol=1e-10), w0, args=prob, max_steps=30, throw=False)
+    sol = optx.root_find(fn, optx.Newton(rtol=1e-11, atol=1e-11), jnp.concatenate([u0, phi0]), args=prob,
+                         max_steps=12, throw=False)
     w = sol.value
-    ok = (sol.result == optx.RESULTS.successful) & jnp.all(jnp.isfinite(w))
-    u = jnp.concatenate([w[:m + 1], w[m + 1][None]])
-    return u * scale, ok, prob.amplitude(u)
+    return w[:m + 2], (sol.result == optx.RESULTS.successful) & jnp.all(jnp.isfinite(w))
 
 
-def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
-    sg = jax.lax.stop_gradient
+def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan, polish):
     dyn, static = eqx.partition(model, eqx.is_array)
-    frozen = eqx.combine(sg(dyn), static)
-    branch, hopf, prob_sg = _branch(frozen, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan)
+    frozen = eqx.combine(jax.lax.stop_gradient(dyn), static)
+    branch, hopf, prob_sg, inner = _branch(frozen, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan)
     j, supercritical = _fold_index(branch)
-    # the tangent at the fold point: from the two neighbours of the turn (secant), in scaled variables
-    jj = jnp.clip(j, 0, max_points - 2)
     m = prob_sg.m
-    per = jnp.asarray(prob_sg.periodic)
-
-    def z_at(i):
-        return jnp.concatenate([branch.state[i][per], jnp.stack([branch.period[i], branch.speed[i]])])
-
-    sec = (z_at(jj + 1) - z_at(jnp.maximum(jj - 1, 0))) / prob_sg.scale
-    prob = eqx.tree_at(lambda p: p.model, prob_sg, model)
-    z, fold_ok, amp = _fold(prob, branch, j, sec)
-    # the Hopf point itself, with the linear critical speed's implicit derivatives
-    vc = _critical_mode(model, v_lo, v_hi, n_scan, 24, method)[0]
+    u, fold_ok, Jg, p = _fold_on_branch(prob_sg, inner, j)
+    prob = eqx.tree_at(lambda q: q.model, prob_sg, model)
+    v_fold = _fold_speed(prob, u, Jg, p)
+    if polish:
+        t = _tangent(Jg, _phase(prob_sg, u), inner["t"][jnp.maximum(j - 1, 0)])
+        w, polished = _fold_polish(prob, u, t, p)
+        fold_ok = fold_ok & polished
+        v_fold = w[m + 1] * prob.scale[m + 1]
+        u = w
+    amp = prob.amplitude(u)
+    vc = _critical_mode(model, v_lo, v_hi, n_scan, 24, method)[0]  # the Hopf point, with its implicit derivatives
     has_fold = j >= 0
     code_h = hopf.result
-    nw = model.n_wheelsets
-    speed = jnp.where(has_fold, jnp.where(fold_ok, z[m + 1], jnp.nan), jnp.where(supercritical, vc, jnp.nan))
     code = jnp.where(code_h != RESULT.ok, code_h,
                      jnp.where(has_fold, jnp.where(fold_ok, RESULT.ok, RESULT.failed),
                                jnp.where(supercritical, RESULT.ok,
                                          jnp.where(branch.result == RESULT.failed, RESULT.failed,
                                                    RESULT.unresolved))))
+    speed = jnp.where(has_fold, v_fold, vc)
     speed = jnp.where(code_h == RESULT.stable, jnp.inf, jnp.where(code_h == RESULT.unstable_at_low_speed, 0.0,
                                                                   jnp.where(code == RESULT.ok, speed, jnp.nan)))
-    amplitude = jnp.where(has_fold & fold_ok, amp, jnp.where((code == RESULT.ok) & ~has_fold, 0.0, jnp.nan)
-                          * jnp.ones(nw))
-    period = jnp.where(has_fold & fold_ok, z[m], jnp.where((code == RESULT.ok) & ~has_fold,
-                                                           2 * jnp.pi / hopf.omega, jnp.nan))
-    return NonlinearCriticalSpeed(speed=speed, amplitude=amplitude, period=period, fold=has_fold & fold_ok,
-                                  linear_speed=vc, branch=branch, result=code.astype(jnp.int32))
+    at_fold = has_fold & fold_ok
+    at_hopf = (code == RESULT.ok) & ~has_fold
+    amplitude = jnp.where(at_fold, amp, jnp.where(at_hopf, 0.0, jnp.nan))
+    period = jnp.where(at_fold, u[m] * prob.scale[m], jnp.where(at_hopf, 2 * jnp.pi / hopf.omega, jnp.nan))
+    return NonlinearCriticalSpeed(speed=speed, amplitude=amplitude, period=period, fold=at_fold, linear_speed=vc,
+                                  branch=branch, result=code.astype(jnp.int32))
 
 
 @stored_jit
-def _nonlinear_stored(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
-    return _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan)
+def _nonlinear_stored(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan, polish):
+    return _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan, polish)
 
 
 def nonlinear_critical_mode(model: AbstractVehicleModel, v_min: ArrayLike, v_max: ArrayLike, *, n_steps: int = 256,
@@ -499,7 +566,7 @@ def nonlinear_critical_mode(model: AbstractVehicleModel, v_min: ArrayLike, v_max
     """
     lo, hi, method = _checked(model, v_min, v_max, n_steps, max_points, method, "nonlinear_critical_speed")
     return _nonlinear_stored(model, lo, hi, int(n_steps), int(max_points), float(ds), float(ds_max), method,
-                             int(n_scan))
+                             int(n_scan), True)
 
 
 def nonlinear_critical_speed(model: AbstractVehicleModel, v_min: ArrayLike, v_max: ArrayLike, *,
@@ -529,5 +596,6 @@ def nonlinear_critical_speed(model: AbstractVehicleModel, v_min: ArrayLike, v_ma
         >>> jr.nonlinear_critical_speed(model, 20.0, 250.0)                        # m/s
         >>> jax.grad(lambda m: jr.nonlinear_critical_speed(m, 20.0, 250.0))(model)   # d V_nl / d parameters
     """
-    return nonlinear_critical_mode(model, v_min, v_max, n_steps=n_steps, max_points=max_points, ds=ds,
-                                   ds_max=ds_max, n_scan=n_scan, method=method).speed
+    lo, hi, method = _checked(model, v_min, v_max, n_steps, max_points, method, "nonlinear_critical_speed")
+    return _nonlinear_stored(model, lo, hi, int(n_steps), int(max_points), float(ds), float(ds_max), method,
+                             int(n_scan), False).speed

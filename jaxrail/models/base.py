@@ -11,7 +11,8 @@ static fields, and it provides
 - ``diagnostics(t, y, args)``: a :class:`Diagnostics` (wheelset lateral shifts, wheel forces, ``Y/Q``, body
   lateral acceleration, traction) for saved points;
 - ``flange_clearance`` [m] (the default derailment limit is 10 mm beyond it);
-- optionally ``lateral_indices`` (the lateral subspace :func:`jaxrail.linearize` returns), ``lateral_shifts``
+- optionally ``lateral_indices`` (the lateral subspace :func:`jaxrail.linearize` returns), ``cyclic_indices``
+  (coordinates the vector field does not depend on, which a limit cycle need not bring back), ``lateral_shifts``
   (a cheaper path to the shifts than ``diagnostics``, used by the derailment event), ``energy``, ``check``
   (concrete validation before a solve), ``is_possible_state`` and ``max_step``.
 
@@ -140,6 +141,12 @@ class AbstractVehicleModel(eqx.Module):
     def lateral_indices(self) -> tuple[int, ...]:
         """State indices of the lateral motion, for :func:`jaxrail.linearize` (default: the whole state)."""
         return tuple(range(self.n_state))
+
+    @property
+    def cyclic_indices(self) -> tuple[int, ...]:
+        """State indices of coordinates the vector field does not depend on (a distance run, a wheel's rotation
+        angle): a limit cycle need not bring them back (:func:`jaxrail.limit_cycles`). Default: none."""
+        return ()
 
     #: ``True`` where the lateral state matrix at the centred state is exactly ``J0 + J1 / V + J2 V`` in the speed
     #: ``V`` (creepages scale with ``1/V``, gyroscopic terms with ``V``, nothing else depends on it): the critical
