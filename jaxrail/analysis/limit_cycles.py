@@ -44,6 +44,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
+import lineax as lx
 import optimistix as optx
 
 from ..core._custom_types import Array, ArrayLike
@@ -115,6 +116,7 @@ class _Problem(eqx.Module):
     scale: Array  # (m + 2,) scale of (x0[periodic], T, V)
     n_steps: int = eqx.field(static=True)
     periodic: tuple = eqx.field(static=True)
+    reverse: bool = eqx.field(static=True, default=False)  # Tsit5's stages reverse-differentiable (a larger program)
 
     @property
     def m(self):
@@ -126,7 +128,9 @@ class _Problem(eqx.Module):
     def flow(self, xp, T, V, trajectory=False):
         """``phi_T(x0)`` by ``n_steps`` Tsit5 steps in ``tau = t / T``; with ``trajectory`` also the states."""
         model = self.model
-        solver = dfx.Tsit5(scan_kind="bounded")  # stages in a bounded loop: forward and reverse differentiable
+        # the stages by lax.scan (forward differentiation: the continuation), or in a bounded loop where the map is
+        # also differentiated in reverse (the implicit derivatives of a fold)
+        solver = dfx.Tsit5(scan_kind="bounded" if self.reverse else "lax")
         term = dfx.ODETerm(lambda tau, y, args: T * model.vector_field(T * tau, y, args))
         args = model.solver_args(V)
         dt = 1.0 / self.n_steps
@@ -224,10 +228,11 @@ class _Hopf(eqx.Module):
     result: Array
 
 
-def _hopf(model, v_lo, v_hi, periodic, method, n_scan):
-    """The first Hopf point of ``[v_lo, v_hi]`` and its eigenvector on the periodic states, scaled so that the
-    leading wheelset's shift is ``cos(omega t)`` (a unit amplitude)."""
-    speed, lam, v, w, code = _critical_mode(model, v_lo, v_hi, n_scan, 24, method)
+def _hopf(model, mode, periodic):
+    """The Hopf point of the critical mode ``mode`` (speed, eigenvalue, right and left eigenvectors, result code)
+    and its eigenvector on the periodic states, scaled so that the leading wheelset's shift is ``cos(omega t)``
+    (a unit amplitude)."""
+    speed, lam, v, w, code = jax.lax.stop_gradient(mode)
     ok = code == RESULT.ok
     n = model.n_state
     full = jnp.zeros(n, complex).at[jnp.asarray(model.lateral_indices)].set(jnp.where(ok, v, 0.0))
@@ -351,10 +356,13 @@ def _periodic_indices(model):
     return tuple(i for i in range(model.n_state) if i not in cyclic)
 
 
-def _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
-    """The branch, its Hopf point, the shooting problem and the internal arrays (scaled unknowns, tangents)."""
+def _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan, mode=None):
+    """The branch, its Hopf point, the shooting problem and the internal arrays (scaled unknowns, tangents);
+    ``mode``: the linear critical mode when it is known already."""
     periodic = _periodic_indices(model)
-    hopf = _hopf(model, v_lo, v_hi, periodic, method, n_scan)
+    if mode is None:
+        mode = _critical_mode(model, v_lo, v_hi, n_scan, 24, method)
+    hopf = _hopf(model, mode, periodic)
     prob = _problem(model, hopf, n_steps, periodic)
     k, code, out = _continue(prob, hopf, v_lo, v_hi, max_points, ds0, ds_max)
     inner = {key: out.pop(key) for key in ("det_plus", "u", "t")}
@@ -421,15 +429,16 @@ class NonlinearCriticalSpeed(eqx.Module):
     result: Array
 
 
-def _fold_index(branch: LimitCycleBranch):
+def _fold_index(branch: LimitCycleBranch, tangent_speed):
     """Index of the branch point just after the lowest fold at which the branch turns up in speed and becomes
-    stable (``-1`` if none); and whether the branch leaves the Hopf point stable and upward in speed."""
+    stable (``-1`` if none); and whether the branch leaves the Hopf point stable and upward in speed.
+    ``tangent_speed``: ``dV/ds`` at each point."""
     P = branch.speed.shape[0]
     idx = jnp.arange(P)
     valid = (idx < branch.n_points) & (idx > 0)
     prev_v = jnp.concatenate([branch.speed[:1], branch.speed[:-1]])
     prev_stable = jnp.concatenate([branch.stable[:1], branch.stable[:-1]])
-    turn_up = valid & branch.fold & (branch.speed > prev_v) & (branch.stable | prev_stable)
+    turn_up = valid & branch.fold & (tangent_speed > 0) & (branch.stable | prev_stable)
     cand = jnp.where(turn_up, jnp.minimum(prev_v, branch.speed), jnp.inf)
     j = jnp.argmin(cand)
     supercritical = (branch.n_points > 0) & branch.stable[0] & (branch.speed[0] >= branch.hopf_speed)
@@ -441,8 +450,8 @@ _FOLD_ITER = 12  #: regula falsi steps on dV/ds along the branch
 
 def _fold_on_branch(prob: _Problem, inner, j):
     """The fold between branch points ``j - 1`` and ``j``: the zero of the tangent's speed component ``dV/ds`` along
-    the branch, by regula falsi (Illinois) on the pseudo-arclength from point ``j - 1``; the scaled unknowns, the
-    periodicity Jacobian and the phase row there."""
+    the branch, by regula falsi (Illinois) on the pseudo-arclength from point ``j - 1``; the scaled unknowns,
+    whether they converged, the periodicity Jacobian and the phase row there."""
     m = prob.m
     a = jnp.maximum(j - 1, 0)
     ua, ta = inner["u"][a], inner["t"][a]
@@ -452,28 +461,25 @@ def _fold_on_branch(prob: _Problem, inner, j):
     ta = jnp.where(ok, ta, jnp.zeros(m + 2).at[0].set(1.0))
     Ja = jax.jacfwd(prob.periodicity)(ua)
     pa = _phase(prob, ua)
-
-    def at(sigma):
-        un, conv, _, Jn, pn, tn = _corrected(prob, ua, ta, Ja, pa, sigma)
-        return un, conv, Jn, pn, tn[m + 1]
-
     s_b = jnp.where(ok, ta @ (ub - ua), 1.0)
-    h_a = ta[m + 1]
-    _, _, _, _, h_b = at(s_b)
 
     def body(i, c):
-        s0, h0, s1, h1, side, best = c
-        s = jnp.where(h1 != h0, s1 - h1 * (s1 - s0) / jnp.where(h1 != h0, h1 - h0, 1.0), 0.5 * (s0 + s1))
-        s = jnp.clip(s, jnp.minimum(s0, s1), jnp.maximum(s0, s1))
-        _, _, _, _, h = at(s)
+        # bracket [s0, s1] of the arclength with dV/ds values h0, h1 (h1 unknown before the first step)
+        s0, h0, s1, h1, side, u, conv, Jn = c
+        rf = s1 - h1 * (s1 - s0) / jnp.where(h1 != h0, h1 - h0, 1.0)
+        s = jnp.where(i == 0, s1, jnp.clip(jnp.where(h1 != h0, rf, 0.5 * (s0 + s1)), jnp.minimum(s0, s1),
+                                           jnp.maximum(s0, s1)))
+        un, cv, _, Jn, _, tn = _corrected(prob, ua, ta, Ja, pa, s)
+        h = tn[m + 1]
+        first = i == 0
         same = jnp.sign(h) == jnp.sign(h1)
         # Illinois: halve the value kept at the end that stays, so that both ends move
-        h0n = jnp.where(same, jnp.where(side == 1, 0.5 * h0, h0), h1)
-        s0n = jnp.where(same, s0, s1)
-        return s0n, h0n, s, h, jnp.where(same, 1, -1), s
+        s0n = jnp.where(first | same, s0, s1)
+        h0n = jnp.where(first, h0, jnp.where(same, jnp.where(side == 1, 0.5 * h0, h0), h1))
+        return s0n, h0n, s, h, jnp.where(same & ~first, 1, -1), un, cv, Jn
 
-    c = jax.lax.fori_loop(0, _FOLD_ITER, body, (jnp.zeros(()), h_a, s_b, h_b, jnp.zeros((), int), s_b))
-    un, conv, Jn, pn, _ = at(c[5])
+    init = (jnp.zeros(()), ta[m + 1], s_b, ta[m + 1], jnp.zeros((), int), ua, jnp.zeros((), bool), Ja)
+    *_, un, conv, Jn = jax.lax.fori_loop(0, _FOLD_ITER, body, init)
     return un, conv & ok, Jn, pa
 
 
@@ -508,8 +514,9 @@ def _fold_polish(prob: _Problem, u, t, p):
         gy_phi = jax.jvp(lambda yy: g(yy, V, pr), (y,), (phi,))[1]
         return jnp.concatenate([g(y, V, pr), gy_phi, (phi0 @ phi - 1.0)[None]])
 
+    # an SVD for the implicit derivatives: finite (and unused) where there is no fold and the system is singular
     sol = optx.root_find(fn, optx.Newton(rtol=1e-11, atol=1e-11), jnp.concatenate([u0, phi0]), args=prob,
-                         max_steps=12, throw=False)
+                         max_steps=12, throw=False, adjoint=optx.ImplicitAdjoint(linear_solver=lx.SVD()))
     w = sol.value
     return w[:m + 2], (sol.result == optx.RESULTS.successful) & jnp.all(jnp.isfinite(w))
 
@@ -517,11 +524,15 @@ def _fold_polish(prob: _Problem, u, t, p):
 def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan, polish):
     dyn, static = eqx.partition(model, eqx.is_array)
     frozen = eqx.combine(jax.lax.stop_gradient(dyn), static)
-    branch, hopf, prob_sg, inner = _branch(frozen, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan)
-    j, supercritical = _fold_index(branch)
+    mode = _critical_mode(model, v_lo, v_hi, n_scan, 24, method)  # the Hopf point, with its implicit derivatives
+    vc = mode[0]
+    branch, hopf, prob_sg, inner = _branch(frozen, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan,
+                                           mode)
     m = prob_sg.m
+    j, supercritical = _fold_index(branch, inner["t"][:, m + 1])
     u, fold_ok, Jg, p = _fold_on_branch(prob_sg, inner, j)
-    prob = eqx.tree_at(lambda q: q.model, prob_sg, model)
+    prob = _Problem(model=model, base=prob_sg.base, scale=prob_sg.scale, n_steps=prob_sg.n_steps,
+                    periodic=prob_sg.periodic, reverse=True)
     v_fold = _fold_speed(prob, u, Jg, p)
     if polish:
         t = _tangent(Jg, _phase(prob_sg, u), inner["t"][jnp.maximum(j - 1, 0)])
@@ -530,7 +541,6 @@ def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_sc
         v_fold = w[m + 1] * prob.scale[m + 1]
         u = w
     amp = prob.amplitude(u)
-    vc = _critical_mode(model, v_lo, v_hi, n_scan, 24, method)[0]  # the Hopf point, with its implicit derivatives
     has_fold = j >= 0
     code_h = hopf.result
     code = jnp.where(code_h != RESULT.ok, code_h,
