@@ -116,7 +116,6 @@ class _Problem(eqx.Module):
     scale: Array  # (m + 2,) scale of (x0[periodic], T, V)
     n_steps: int = eqx.field(static=True)
     periodic: tuple = eqx.field(static=True)
-    reverse: bool = eqx.field(static=True, default=False)  # Tsit5's stages reverse-differentiable (a larger program)
 
     @property
     def m(self):
@@ -128,22 +127,18 @@ class _Problem(eqx.Module):
     def flow(self, xp, T, V, trajectory=False):
         """``phi_T(x0)`` by ``n_steps`` Tsit5 steps in ``tau = t / T``; with ``trajectory`` also the states."""
         model = self.model
-        # the stages by lax.scan (forward differentiation: the continuation), or in a bounded loop where the map is
-        # also differentiated in reverse (the implicit derivatives of a fold)
-        solver = dfx.Tsit5(scan_kind="bounded" if self.reverse else "lax")
-        term = dfx.ODETerm(lambda tau, y, args: T * model.vector_field(T * tau, y, args))
         args = model.solver_args(V)
-        dt = 1.0 / self.n_steps
+        h = 1.0 / self.n_steps
         y0 = self.full(xp)
-        s0 = solver.init(term, 0.0, dt, y0, args)
 
-        def step(carry, k):
-            y, s = carry
-            t0 = k * dt
-            y1, _, _, s1, _ = solver.step(term, t0, t0 + dt, y, args, s, made_jump=False)
-            return (y1, s1), (y1 if trajectory else None)
+        def f(tau, y):
+            return T * model.vector_field(T * tau, y, args)
 
-        (yN, _), ys = jax.lax.scan(step, (y0, s0), jnp.arange(self.n_steps, dtype=float))
+        def step(y, k):
+            y1 = _explicit_rk_step(f, k * h, y, h)
+            return y1, (y1 if trajectory else None)
+
+        yN, ys = jax.lax.scan(step, y0, jnp.arange(self.n_steps, dtype=float))
         return (yN, ys) if trajectory else yN
 
     def periodicity(self, u):
@@ -168,6 +163,33 @@ class _Problem(eqx.Module):
         args = self.model.solver_args(V)
         shifts = jax.vmap(lambda y: self.model.lateral_shifts(jnp.zeros(()), y, args))(ys)  # (N, nw)
         return 0.5 * (_peak(shifts) + _peak(-shifts))
+
+
+# Tsit5's Butcher tableau as diffrax defines it, as dense arrays: the stages run in a ``lax.scan`` (one vector-field
+# evaluation in the loop body: a small program), forward and reverse differentiable
+def _tableau():
+    tab = dfx.Tsit5.tableau
+    n = len(tab.b_sol) - (1 if tab.b_sol[-1] == 0 else 0)  # first-same-as-last: the last stage is not needed
+    a = np.zeros((n, n))
+    for i in range(1, n):
+        a[i, :i] = tab.a_lower[i - 1]
+    c = np.concatenate([[0.0], np.asarray(tab.c)[:n - 1]])
+    return a, np.asarray(tab.b_sol)[:n], c
+
+
+_A, _B, _C = _tableau()
+
+
+def _explicit_rk_step(f, t, y, h):
+    """One step ``y(t) -> y(t + h)`` of Tsit5 (its 5th-order solution), the stages in a ``lax.scan``."""
+    a, b, c = jnp.asarray(_A), jnp.asarray(_B), jnp.asarray(_C)
+
+    def stage(ks, i):
+        yi = y + h * (a[i] @ ks)
+        return ks.at[i].set(f(t + c[i] * h, yi)), None
+
+    ks, _ = jax.lax.scan(stage, jnp.zeros((b.shape[0],) + y.shape, y.dtype), jnp.arange(b.shape[0]))
+    return y + h * (b @ ks)
 
 
 def _peak(s):
@@ -240,7 +262,7 @@ def _hopf(model, mode, periodic):
     args = model.solver_args(jnp.where(ok, speed, 1.0))
     x0 = model.centred_state()
     shift = lambda d: jax.jvp(lambda x: model.lateral_shifts(jnp.zeros(()), x, args)[0], (x0,), (d,))[1]  # noqa: E731
-    c = shift(jnp.real(full)) + 1j * shift(jnp.imag(full))
+    c = jax.lax.complex(shift(jnp.real(full)), shift(jnp.imag(full)))
     c = jnp.where(jnp.abs(c) > 0, c, 1.0)
     full = full / c
     per = jnp.asarray(periodic)
@@ -249,9 +271,9 @@ def _hopf(model, mode, periodic):
 
 
 def _problem(model, hopf, n_steps, periodic):
-    mag = jnp.sqrt(hopf.re**2 + hopf.im**2)
-    mag = jnp.maximum(mag, 1e-3 * jnp.max(mag))
     ok = hopf.result == RESULT.ok
+    mag = jnp.sqrt(hopf.re**2 + hopf.im**2)
+    mag = jnp.where(ok & (jnp.max(mag) > 0), jnp.maximum(mag, 1e-3 * jnp.max(mag)), 1.0)
     T0 = jnp.where(ok, 2 * jnp.pi / jnp.where(ok, hopf.omega, 1.0), 1.0)
     V0 = jnp.where(ok, hopf.speed, 1.0)
     scale = jax.lax.stop_gradient(jnp.concatenate([A_REF * mag, jnp.stack([0.01 * T0, 0.01 * V0])]))
@@ -494,11 +516,12 @@ def _fold_speed(prob: _Problem, u, Jg, p):
     U, _, _ = jnp.linalg.svd(gy)
     psi = U[:, -1]
     r = prob.periodicity(u)  # depends on the model's parameters only
-    dv = -(psi[:m] @ (r - sg(r))) / (psi @ gV)
+    den = psi @ gV
+    dv = -(psi[:m] @ (r - sg(r))) / jnp.where(den != 0, den, 1.0)
     return (u[m + 1] + dv) * prob.scale[m + 1]
 
 
-def _fold_polish(prob: _Problem, u, t, p):
+def _fold_polish(prob: _Problem, u, t, p, valid):
     """The fold cycle as the solution of ``g = 0, g_y phi = 0, <phi0, phi> = 1`` (optimistix Newton from the fold
     found on the branch), so that the cycle's amplitude and period have implicit derivatives too."""
     m = prob.m
@@ -509,13 +532,16 @@ def _fold_polish(prob: _Problem, u, t, p):
     def g(y, V, pr):
         return jnp.concatenate([pr.periodicity(jnp.concatenate([y, V[None]])), (p[:m + 1] @ (y - u0[:m + 1]))[None]])
 
+    w0 = jnp.concatenate([u0, phi0])
+
     def fn(w, pr):
         y, V, phi = w[:m + 1], w[m + 1], w[m + 2:]
         gy_phi = jax.jvp(lambda yy: g(yy, V, pr), (y,), (phi,))[1]
-        return jnp.concatenate([g(y, V, pr), gy_phi, (phi0 @ phi - 1.0)[None]])
+        # without a fold (``valid`` false): the identity system, solved at once and finite in every derivative
+        return jnp.where(valid, jnp.concatenate([g(y, V, pr), gy_phi, (phi0 @ phi - 1.0)[None]]), w - w0)
 
     # an SVD for the implicit derivatives: finite (and unused) where there is no fold and the system is singular
-    sol = optx.root_find(fn, optx.Newton(rtol=1e-11, atol=1e-11), jnp.concatenate([u0, phi0]), args=prob,
+    sol = optx.root_find(fn, optx.Newton(rtol=1e-11, atol=1e-11), w0, args=prob,
                          max_steps=12, throw=False, adjoint=optx.ImplicitAdjoint(linear_solver=lx.SVD()))
     w = sol.value
     return w[:m + 2], (sol.result == optx.RESULTS.successful) & jnp.all(jnp.isfinite(w))
@@ -531,12 +557,20 @@ def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_sc
     m = prob_sg.m
     j, supercritical = _fold_index(branch, inner["t"][:, m + 1])
     u, fold_ok, Jg, p = _fold_on_branch(prob_sg, inner, j)
-    prob = _Problem(model=model, base=prob_sg.base, scale=prob_sg.scale, n_steps=prob_sg.n_steps,
-                    periodic=prob_sg.periodic, reverse=True)
+    t = _tangent(Jg, _phase(prob_sg, u), inner["t"][jnp.maximum(j - 1, 0)])
+    # where there is no fold, the derivative paths below run on the centred state (an equilibrium: a finite flow
+    # of any period) with identity matrices, so that their unused derivatives stay finite
+    valid = jax.lax.stop_gradient(fold_ok & jnp.all(jnp.isfinite(u)) & jnp.all(jnp.isfinite(t)))
+    scale = prob_sg.scale
+    u_rest = jnp.concatenate([prob_sg.base[jnp.asarray(prob_sg.periodic)] / scale[:m], jnp.full(2, 100.0)])
+    u = jnp.where(valid, u, u_rest)
+    Jg = jnp.where(valid, Jg, jnp.eye(m, m + 2))
+    p = jnp.where(valid, p, jnp.zeros(m + 2).at[m].set(1.0))
+    t = jnp.where(valid, t, jnp.zeros(m + 2).at[0].set(1.0))
+    prob = _Problem(model=model, base=prob_sg.base, scale=scale, n_steps=prob_sg.n_steps, periodic=prob_sg.periodic)
     v_fold = _fold_speed(prob, u, Jg, p)
     if polish:
-        t = _tangent(Jg, _phase(prob_sg, u), inner["t"][jnp.maximum(j - 1, 0)])
-        w, polished = _fold_polish(prob, u, t, p)
+        w, polished = _fold_polish(prob, u, t, p, valid)
         fold_ok = fold_ok & polished
         v_fold = w[m + 1] * prob.scale[m + 1]
         u = w

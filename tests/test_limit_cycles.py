@@ -1,0 +1,134 @@
+"""Limit-cycle continuation and the nonlinear critical speed (``jr.limit_cycles``, ``jr.nonlinear_critical_speed``).
+
+Independent references:
+
+- the Bautin normal form of ``tests/_bautin.py``: cycles, fold speed, fold amplitude, Floquet multipliers and their
+  derivatives in closed form. Tolerances: the shooting map's fixed Tsit5 step (128 steps per period) is accurate to
+  about 1e-9 relative on these circles, so 1e-6 relative on values and 1e-5 on derivatives (the issue's figures)
+  leave three orders of margin;
+- central differences of the fold speed of the report's two-axle wagon on circular profiles, to 1e-4 relative (the
+  differences' own truncation and the corrector's tolerance, ~1e-7, are far below).
+"""
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxrail as jr
+from _bautin import BautinModel
+
+LO, HI = 50.0, 150.0
+KW = dict(n_steps=128, max_points=40)
+# subcritical (the fold of the module docstring), supercritical (c < 0: the cycles leave the Hopf point stable),
+# a Hopf point above the interval (V_nl = inf), one below it (unstable at v_min: V_nl = 0)
+CASES = {"subcritical": BautinModel(), "supercritical": BautinModel(cubic=-4.0e5),
+         "above": BautinModel(hopf_speed=200.0), "below": BautinModel(hopf_speed=30.0)}
+
+
+@pytest.fixture(scope="module")
+def batch():
+    models = jr.stack_models(list(CASES.values()))
+
+    def both(m):
+        r = jr.nonlinear_critical_mode(m, LO, HI, **KW)
+        return r, jnp.stack([r.speed, r.amplitude[0]])
+
+    results, _ = eqx.filter_jit(jax.vmap(both))(models)
+    jac = eqx.filter_jit(jax.vmap(jax.jacrev(lambda m: both(m)[1])))(models)
+    return models, results, jac
+
+
+def _row(tree, i):
+    return jax.tree_util.tree_map(lambda x: x[i], tree)
+
+
+def test_fold_speed_and_amplitude_are_the_closed_forms(batch):
+    _, res, _ = batch
+    sub, model = _row(res, 0), CASES["subcritical"]
+    assert int(sub.result) == jr.RESULT.ok and bool(sub.fold)
+    assert abs(float(sub.speed) / float(model.fold_speed()) - 1) < 1e-6
+    assert abs(float(sub.amplitude[0]) / float(model.fold_amplitude()) - 1) < 1e-6
+    assert abs(float(sub.period) * float(model.omega) / (2 * np.pi) - 1) < 1e-6
+    assert abs(float(sub.linear_speed) - 100.0) < 1e-6
+
+
+def test_fold_derivatives_are_the_closed_forms(batch):
+    """``d V_fold / d p`` and ``d r_fold / d p`` for the five parameters, as relative sensitivities ``p dQ/dp / Q``:
+    to 1e-5 of themselves, and to 1e-9 where the closed form is 0 (``omega``, and ``V_h``, ``a`` for ``r_fold``)."""
+    _, _, jac = batch
+    model = CASES["subcritical"]
+    for k, q in enumerate((lambda m: m.fold_speed(), lambda m: m.fold_amplitude())):
+        ref, value = jax.grad(q)(model), abs(float(q(model)))
+        for name in ("hopf_speed", "rate", "cubic", "quintic", "omega"):
+            p = abs(float(getattr(model, name)))
+            got, want = float(getattr(jac, name)[0, k]) * p / value, float(getattr(ref, name)) * p / value
+            assert abs(got - want) <= max(1e-5 * abs(want), 1e-9), (k, name, got, want)
+
+
+def test_branch_cycles_multipliers_and_stability_are_the_closed_forms(batch):
+    _, res, _ = batch
+    model, br = CASES["subcritical"], _row(res, 0).branch
+    n = int(br.n_points)
+    assert n >= 20 and int(np.sum(np.asarray(br.fold[:n]))) == 1
+    v, amp, stable = np.asarray(br.speed[:n]), np.asarray(br.amplitude[:n, 0]), np.asarray(br.stable[:n])
+    inner, outer = (np.asarray(a) for a in model.cycle_amplitudes(jnp.asarray(v)))
+    ref = np.where(stable, outer, inner)
+    assert np.max(np.abs(amp / ref - 1)) < 1e-6
+    # the non-trivial multiplier of the cycle of radius r: exp(T dr'/dr), dr'/dr = 2 r^2 (c - 2 d r^2)
+    c, d, T = float(model.cubic), float(model.quintic), 2 * np.pi / float(model.omega)
+    mu = np.asarray(br.multipliers[:n])
+    trivial = np.argmin(np.abs(mu - 1), axis=1)
+    other = mu[np.arange(n), 1 - trivial]
+    assert np.max(np.abs(other.real / np.exp(T * 2 * ref**2 * (c - 2 * d * ref**2)) - 1)) < 1e-6
+    assert np.all(stable == (ref > float(model.fold_amplitude())))
+    assert np.max(np.abs(np.asarray(br.period[:n]) / T - 1)) < 1e-9
+    assert int(br.result) == jr.RESULT.incomplete and n == KW["max_points"]  # on the outer, stable part
+
+
+def test_supercritical_and_no_hopf_cases(batch):
+    _, res, jac = batch
+    sup, above, below = (_row(res, i) for i in (1, 2, 3))
+    assert int(sup.result) == jr.RESULT.ok and not bool(sup.fold)
+    assert abs(float(sup.speed) - 100.0) < 1e-6 and float(sup.amplitude[0]) == 0.0
+    assert bool(sup.branch.stable[0]) and float(sup.branch.speed[0]) > 100.0
+    assert abs(float(jac.hopf_speed[1, 0]) - 1.0) < 1e-6  # V_nl = V_h: dV_nl/dV_h = 1
+    assert float(above.speed) == np.inf and int(above.result) == jr.RESULT.stable
+    assert float(below.speed) == 0.0 and int(below.result) == jr.RESULT.unstable_at_low_speed
+
+
+def test_limit_cycles_is_the_branch_of_the_nonlinear_critical_speed(batch):
+    _, res, _ = batch
+    br = jr.limit_cycles(CASES["subcritical"], LO, HI, **KW)
+    ref = _row(res, 0).branch
+    n = int(br.n_points)
+    assert n == int(ref.n_points)
+    np.testing.assert_allclose(np.asarray(br.speed[:n]), np.asarray(ref.speed[:n]), rtol=1e-12)
+    assert "1 fold(s)" in repr(br) and "LimitCycleBranch(" in repr(br)
+
+
+def test_two_axle_wagon_fold_and_its_gradient_against_central_differences():
+    model = jr.FirstOrderModel(jr.examples.two_axle())
+    vg = eqx.filter_jit(jax.value_and_grad(lambda m: jr.nonlinear_critical_speed(m, 20.0, 250.0, max_points=24)))
+    v, g = vg(model)
+    vc = float(jr.linear_critical_speed(model, 20.0, 250.0))
+    assert 88.0 < float(v) < vc  # a subcritical Hopf point: the fold lies below V_c = 88.81 m/s
+    for name in ("damper_rate", "gamma0"):
+        x = getattr(model.vehicle, name)
+        h = 1e-4 * x
+        f = lambda d: float(vg(eqx.tree_at(lambda m: getattr(m.vehicle, name), model, x + d))[0])  # noqa: E731
+        fd = (f(h) - f(-h)) / 2
+        assert abs(float(jnp.sum(getattr(g.vehicle, name) * h)) / fd - 1) < 1e-4, name
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    (dict(v_min=100.0, v_max=50.0), "v_max must exceed v_min"),
+    (dict(n_steps=8), "n_steps must be >= 16"),
+    (dict(max_points=1), "max_points must be >= 2"),
+    (dict(method="newton"), "method must be one of"),
+])
+def test_bad_arguments_are_refused_before_any_computation(kwargs, words):
+    args = dict(v_min=LO, v_max=HI) | kwargs
+    with pytest.raises(ValueError, match=words):
+        jr.nonlinear_critical_speed(CASES["subcritical"], args.pop("v_min"), args.pop("v_max"), **args)
