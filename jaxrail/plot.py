@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 from .vehicle.fields import BOGIE_VEHICLE_FIELDS, SUSPENDED_FIELDS, VEHICLE_FIELDS
 
 __all__ = ["root_locus", "stability_map", "critical_speed_curve", "tune_history", "mode_branches", "time_history",
-           "bifurcation", "wheel_forces"]
+           "bifurcation", "limit_cycles", "wheel_forces"]
 
 _COORDS = ("lateral v", "roll phi", "yaw psi")
 
@@ -456,6 +456,35 @@ def bifurcation(diagram, linear_speed: float | None = None, title: str | None = 
     a.set(xlabel="speed [m/s]", ylabel="limit-cycle amplitude [mm]", title=title or "bifurcation diagram")
     if a.get_legend_handles_labels()[0]:
         a.legend(fontsize=8)
+    return fig
+
+
+def limit_cycles(branch, *, wheelset: int = 0, critical=None, title: str | None = None, ax=None) -> Figure:
+    """Limit-cycle amplitude [mm] of one wheelset against speed [m/s] along a branch of :func:`jaxrail.limit_cycles`:
+    stable cycles solid, unstable dashed, folds and period doublings marked, from the Hopf point (amplitude 0);
+    ``critical`` (a :class:`jaxrail.NonlinearCriticalSpeed`) adds its fold and the linear ``V_c``."""
+    fig, (a,) = _figure(ax, width=7, height=4)
+    n = int(branch.n_points)
+    V = np.concatenate([[float(branch.hopf_speed)], np.asarray(branch.speed)[:n]])
+    amp = np.concatenate([[0.0], 1e3 * np.asarray(branch.amplitude)[:n, wheelset]])
+    stable = np.concatenate([[False], np.asarray(branch.stable)[:n]])
+    for flag, style, text in ((True, dict(color="C0", lw=2), "stable cycles"),
+                              (False, dict(color="C3", ls="--", lw=1.5), "unstable cycles")):
+        # one segment per run of equal stability, each joined to the next point so that the line is continuous
+        y = np.where(np.r_[stable[1:] == flag, False] | (stable == flag), amp, np.nan)
+        if np.isfinite(y).any():
+            a.plot(V, y, label=text, **style)
+    a.plot(V[:1], amp[:1], "ko", ms=5, label=f"Hopf point {V[0]:.1f} m/s")
+    for mask, marker, text in ((np.asarray(branch.fold)[:n], "D", "fold"),
+                               (np.asarray(branch.period_doubling)[:n], "^", "period doubling")):
+        if mask.any():
+            a.plot(V[1:][mask], amp[1:][mask], marker, color="k", ms=6, mfc="none", label=text)
+    if critical is not None and bool(np.asarray(critical.fold)):
+        a.plot([float(critical.speed)], [1e3 * float(np.asarray(critical.amplitude)[wheelset])], "*", color="C2",
+               ms=12, label=f"V_nl = {float(critical.speed):.2f} m/s")
+    a.set(xlabel="speed [m/s]", ylabel=f"amplitude, wheelset {wheelset + 1} [mm]",
+          title=title or "limit cycles by continuation")
+    a.legend(fontsize=8)
     return fig
 
 

@@ -109,11 +109,21 @@ def test_limit_cycles_is_the_branch_of_the_nonlinear_critical_speed(batch):
 
 
 def test_two_axle_wagon_fold_and_its_gradient_against_central_differences():
+    """The README's call (the same stored program): a subcritical Hopf point, the fold below ``V_c``, stable cycles
+    after it; the fold speed's gradient against central differences (relative step 1e-4)."""
     model = jr.FirstOrderModel(jr.examples.two_axle())
+    res = jr.nonlinear_critical_mode(model, 20.0, 250.0, max_points=24)
+    vc = float(jr.linear_critical_speed(model, 20.0, 250.0))
+    assert int(res.result) == jr.RESULT.ok and bool(res.fold) and 88.0 < float(res.speed) < vc
+    br = res.branch
+    n = int(br.n_points)
+    k = int(np.argmax(np.asarray(br.fold[:n])))
+    assert np.all(np.asarray(br.speed[:k]) < vc) and not np.any(np.asarray(br.stable[:k]))  # the unstable cycles
+    assert np.all(np.asarray(br.stable[k:n]))  # stable from the fold on
+    assert float(br.amplitude[k - 1, 0]) <= float(res.amplitude[0]) <= float(br.amplitude[k, 0])
     vg = eqx.filter_jit(jax.value_and_grad(lambda m: jr.nonlinear_critical_speed(m, 20.0, 250.0, max_points=24)))
     v, g = vg(model)
-    vc = float(jr.linear_critical_speed(model, 20.0, 250.0))
-    assert 88.0 < float(v) < vc  # a subcritical Hopf point: the fold lies below V_c = 88.81 m/s
+    assert abs(float(v) - float(res.speed)) < 1e-8
     for name in ("damper_rate", "gamma0"):
         x = getattr(model.vehicle, name)
         h = 1e-4 * x
@@ -132,3 +142,15 @@ def test_bad_arguments_are_refused_before_any_computation(kwargs, words):
     args = dict(v_min=LO, v_max=HI) | kwargs
     with pytest.raises(ValueError, match=words):
         jr.nonlinear_critical_speed(CASES["subcritical"], args.pop("v_min"), args.pop("v_max"), **args)
+
+
+def test_plot_of_a_branch_marks_stability_fold_and_hopf_point(batch):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    _, res, _ = batch
+    sub = _row(res, 0)
+    fig = jr.plot.limit_cycles(sub.branch, critical=sub)
+    labels = fig.axes[0].get_legend_handles_labels()[1]
+    assert labels[:3] == ["stable cycles", "unstable cycles", "Hopf point 100.0 m/s"]
+    assert "fold" in labels and "V_nl = 80.00 m/s" in labels

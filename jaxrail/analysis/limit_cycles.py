@@ -347,7 +347,7 @@ def _continue(prob: _Problem, hopf: _Hopf, v_lo, v_hi, max_points, ds0, ds_max):
         left = (speed < v_lo) | (speed > v_hi)
         returned = (k > 1) & (lead < 0.5 * fa)
         derailed = jnp.max(amp) > derail
-        grow = jnp.where(iters <= 4, 1.5, jnp.where(iters <= 7, 1.0, 0.6))
+        grow = jnp.where(iters <= 5, 1.5, jnp.where(iters <= 8, 1.0, 0.6))
         fails = jnp.where(conv, 0, fails + 1)
         ds_new = jnp.where(conv, jnp.minimum(ds * grow, ds_max), 0.5 * ds)
         kn = jnp.where(conv, k + 1, k)
@@ -541,8 +541,8 @@ def _fold_polish(prob: _Problem, u, t, p, valid):
         return jnp.where(valid, jnp.concatenate([g(y, V, pr), gy_phi, (phi0 @ phi - 1.0)[None]]), w - w0)
 
     # an SVD for the implicit derivatives: finite (and unused) where there is no fold and the system is singular
-    sol = optx.root_find(fn, optx.Newton(rtol=1e-11, atol=1e-11), w0, args=prob,
-                         max_steps=12, throw=False, adjoint=optx.ImplicitAdjoint(linear_solver=lx.SVD()))
+    sol = optx.root_find(fn, optx.Newton(rtol=1e-9, atol=1e-9), w0, args=prob,
+                         max_steps=16, throw=False, adjoint=optx.ImplicitAdjoint(linear_solver=lx.SVD()))
     w = sol.value
     return w[:m + 2], (sol.result == optx.RESULTS.successful) & jnp.all(jnp.isfinite(w))
 

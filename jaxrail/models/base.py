@@ -144,8 +144,9 @@ class AbstractVehicleModel(eqx.Module):
 
     @property
     def cyclic_indices(self) -> tuple[int, ...]:
-        """State indices of coordinates the vector field does not depend on (a distance run, a wheel's rotation
-        angle): a limit cycle need not bring them back (:func:`jaxrail.limit_cycles`). Default: none."""
+        """State indices that a limit cycle leaves out of its unknowns (:func:`jaxrail.limit_cycles`): coordinates
+        the rest of the state does not depend on (a distance run, a wheel's rotation angle), which need not come
+        back after a period, and states held constant (a prescribed speed). Default: none."""
         return ()
 
     #: ``True`` where the lateral state matrix at the centred state is exactly ``J0 + J1 / V + J2 V`` in the speed

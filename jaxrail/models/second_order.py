@@ -120,6 +120,13 @@ class SecondOrderModel(AbstractRigidFrameModel):
         nq = self.n_coordinates
         return (1, 2, 3, nq + 1, nq + 2, nq + 3) + tuple(range(2 * nq, 2 * nq + self.n_track))
 
+    @property
+    def cyclic_indices(self) -> tuple[int, ...]:
+        """The forward motion ``s`` and the spin angles ``chi_i`` (the vector field depends on their rates only) and,
+        with ``traction="hold"``, the forward speed's deviation ``s'`` (held at 0: nothing changes it)."""
+        nq = self.n_coordinates
+        return (0,) + tuple(range(len(_BODY), nq)) + ((nq,) if self.hold_speed else ())
+
     # -- coordinates ------------------------------------------------------------------------------------------
     def coordinates(self, t, y, args):
         """Absolute ``(q, q')`` from the state: ``s = s_rel + V0 T + a T^2/2``, ``s' = s_rel' + V0 + a T``."""
