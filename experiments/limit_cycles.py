@@ -1,11 +1,16 @@
-"""Limit-cycle branches by continuation and the nonlinear critical speed (their fold) of the example wagon.
+"""Limit-cycle branch by continuation and the nonlinear critical speed (its fold) of the example wagon.
 
-The report's two-axle wagon (first-order model) on circular profiles and on S1002/UIC60 1:40 (contact table):
-``jr.nonlinear_critical_mode`` from the Hopf point at the model's linear critical speed, the branch of cycles with
-its stability and folds, and the time it took (first call, with compilation, and a second call). Writes
-``limit_cycles.png``, ``limit_cycles.csv`` (the branches) and ``limit_cycles.json`` (the summary) to ``--out``.
+The report's two-axle wagon (first-order model) on circular profiles: ``jr.nonlinear_critical_mode`` from the Hopf
+point at the model's linear critical speed, the branch of cycles with its stability and folds, and the time it
+took (first call, with compilation, and a second call). Writes ``limit_cycles.png``, ``limit_cycles.csv`` (the
+branch) and ``limit_cycles.json`` (the summary) to ``--out``; those of the default run are kept in
+``docs/results/`` and ``docs/figures/``.
 
-Run: ``python experiments/limit_cycles.py --out out/`` (``--max-points`` to follow the branches further).
+``--profiles`` adds the wagon on S1002/UIC60 1:40 (contact table). There the branch is not resolved: its first
+cycles (below 0.1 mm) lie inside one or two cells of the table, whose C1 interpolation makes the shooting map's
+derivatives inaccurate (the trivial Floquet multiplier moves by several per cent), see ``docs/limit_cycles.md``.
+
+Run: ``python experiments/limit_cycles.py --out out/`` (``--max-points`` to follow the branch further).
 """
 
 from __future__ import annotations
@@ -24,8 +29,10 @@ import jaxrail as jr
 DATA = Path(jr.profiles.__file__).resolve().parent.parent / "data" / "profiles"
 
 
-def models():
+def models(profiles=False):
     yield "circular", jr.FirstOrderModel(jr.examples.two_axle()), (20.0, 250.0)
+    if not profiles:
+        return
     rail = jr.profiles.read(DATA / "MBench_UIC60_v3.prr")
     veh = jr.vehicle_with_profiles(jr.examples.two_axle(), jr.profiles.s1002(), rail)
     table = jr.contact_table(jr.profiles.s1002(), rail, y=jnp.linspace(-0.012, 0.012, 241))
@@ -37,11 +44,12 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="out")
     ap.add_argument("--max-points", type=int, default=60)
+    ap.add_argument("--profiles", action="store_true", help="also the wagon on S1002/UIC60 (not resolved)")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     summary, rows, results = {}, [], []
-    for name, model, (lo, hi) in models():
+    for name, model, (lo, hi) in models(args.profiles):
         t = time.perf_counter()
         res = jr.nonlinear_critical_mode(model, lo, hi, max_points=args.max_points)
         float(res.speed)

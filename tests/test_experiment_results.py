@@ -86,9 +86,10 @@ def test_readme_wagon_bifurcation_figures_are_the_experiments(wagon):
               f"{s['nonlinear_vc']:.1f}] m/s (subcritical)")
     _check(README, quoted)
     quoted = (f"extrapolated to zero deceleration): {c['ramp_extrapolated']:.1f} m/s (circular; biased low, the cycle "
-              f"collapses slowly near a supercritical Hopf point) and {s['ramp_extrapolated']:.1f} m/s (S1002/UIC60)")
+              f"collapses slowly near the Hopf point) and {s['ramp_extrapolated']:.1f} m/s (S1002/UIC60)")
     _check(README, quoted)
-    # supercritical on circular profiles: the first cycle is found within a grid step of the model's own V_c;
+    # circular profiles: the first cycle is found within a grid step of the model's own V_c (the Hopf point is only
+    # weakly subcritical: tests/test_limit_cycles.py finds its fold 0.03 m/s below V_c);
     # subcritical on S1002/UIC60: cycles well below it
     assert abs(c["nonlinear_vc"] - c["vc_model"]) <= c["resolution"]
     assert s["nonlinear_vc"] < s["vc_model"] - 5 * s["resolution"]

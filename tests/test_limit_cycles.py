@@ -154,3 +154,49 @@ def test_plot_of_a_branch_marks_stability_fold_and_hopf_point(batch):
     labels = fig.axes[0].get_legend_handles_labels()[1]
     assert labels[:3] == ["stable cycles", "unstable cycles", "Hopf point 100.0 m/s"]
     assert "fold" in labels and "V_nl = 80.00 m/s" in labels
+
+
+CONT = ["bifurcation", "--example", "two_axle", "--continuation", "20:250", "--max-points", "24"]
+
+
+def test_continuation_command_table_json_arrays_and_plot(tmp_path, capsys):
+    """``jaxrail bifurcation --continuation``: the README's model and call (Chartet creep is the command's default
+    and the model's), so the same fold."""
+    from jaxrail.cli import main
+
+    ref = jr.nonlinear_critical_mode(jr.FirstOrderModel(jr.examples.two_axle()), 20.0, 250.0, max_points=24)
+    assert main(CONT) == 0
+    text = capsys.readouterr().out
+    assert f"nonlinear critical speed V_nl: {float(ref.speed):.3f} m/s (the fold" in text and "<- fold" in text
+    assert f"linear critical speed V_c: {float(ref.linear_speed):.3f} m/s" in text
+    png, npz = tmp_path / "b.png", tmp_path / "b.npz"
+    assert main([*CONT, "--json", "--plot", str(png), "--out", str(npz)]) == 0
+    import json
+
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["nonlinear_critical_speed_m_per_s"] == pytest.approx(float(ref.speed), rel=1e-12)
+    assert rep["fold"] is True and rep["result"] == "ok" and rep["cycles"] == int(ref.branch.n_points)
+    assert png.stat().st_size > 10_000
+    with np.load(npz) as out:
+        np.testing.assert_array_equal(out["speeds"], np.asarray(ref.branch.speed)[:rep["cycles"]])
+
+
+@pytest.mark.parametrize("argv, name", [
+    (["bifurcation", "--example", "two_axle", "--continuation", "250:20"], "--continuation"),
+    (["bifurcation", "--example", "two_axle", "--continuation", "20:250:5"], "--continuation"),
+    (["bifurcation", "--example", "two_axle", "--continuation", "fast"], "--continuation"),
+    ([*CONT[:5], "--max-points", "1"], "--max-points"),
+])
+def test_continuation_bad_arguments_exit_2_naming_the_argument(argv, name, capsys):
+    from jaxrail.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2 and f"argument {name}" in capsys.readouterr().err
+
+
+def test_bifurcation_without_speeds_or_continuation_exits_2_saying_what_to_give(capsys):
+    from jaxrail.cli import main
+
+    assert main(["bifurcation", "--example", "two_axle"]) == 2
+    assert "give --speeds START:STOP:NUM" in capsys.readouterr().err

@@ -13,7 +13,7 @@ import jaxrail as jr
 from jaxrail.core.results import RESULT, result_name, results_summary
 
 _CODES = {"ok": 0, "stable": 1, "unstable_at_low_speed": 2, "failed": 3, "nonfinite": 4, "derailed": 5, "nadal": 6,
-          "error": 7}
+          "error": 7, "returned": 8, "incomplete": 9, "unresolved": 10}
 
 
 def test_codes_keep_their_values_and_are_integers():

@@ -74,9 +74,10 @@ def test_bad_input_gives_value_error_before_any_solve():
 
 
 def test_bifurcation_diagram_and_ramp_down_find_the_hunting_onset():
-    # circular profiles: the loss of stability is a supercritical Hopf bifurcation (the cycle grows from zero at
-    # the model's own linear critical speed), so the diagram's V_nl must sit at the independently computed
-    # linear crossing (jr.linear_critical_speed, eigenvalues of the jacobian), within the grid's resolution
+    # circular profiles: the cycles start at the model's own linear critical speed (a weakly subcritical Hopf
+    # point: its fold lies 0.03 m/s lower, tests/test_limit_cycles.py), so the diagram's V_nl must sit at the
+    # independently computed linear crossing (jr.linear_critical_speed, eigenvalues of the jacobian), within the
+    # grid's resolution
     model = jr.FirstOrderModel(jr.examples.two_axle())
     vc = float(jr.linear_critical_speed(model, 20.0, 250.0))
     grid = np.arange(81.0, 97.0, 2.0)

@@ -103,7 +103,8 @@ class LimitCycleBranch(eqx.Module):
         amp = np.asarray(self.amplitude)[:n, 0]
         v = np.asarray(self.speed)[:n]
         span = f"{np.nanmin(v):.1f}-{np.nanmax(v):.1f} m/s" if n else "no cycle"
-        return (f"LimitCycleBranch({n} cycles, {span}, amplitude up to {quantity(np.nanmax(amp) if n else np.nan, 'mm', scale=1e3)}, "
+        top = quantity(np.nanmax(amp) if n else np.nan, "mm", scale=1e3)
+        return (f"LimitCycleBranch({n} cycles, {span}, amplitude up to {top}, "
                 f"Hopf {quantity(self.hopf_speed, 'm/s')}, {int(np.sum(np.asarray(self.fold)))} fold(s), "
                 f"result: {results_summary(self.result)})")
 

@@ -84,6 +84,30 @@ def _speed_grid(text):
     return start, stop, num
 
 
+def _interval(text):
+    """``START:STOP`` [m/s] -> (start, stop) with ``0 < START < STOP``."""
+    parts = text.split(":")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        start, stop = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give START:STOP in m/s, e.g. 20:250") from None
+    if not (math.isfinite(start) and math.isfinite(stop) and 0 < start < stop):
+        raise argparse.ArgumentTypeError(f"{text!r}: need 0 < START < STOP [m/s], e.g. 20:250")
+    return start, stop
+
+
+def _points(text):
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 2:
+        raise argparse.ArgumentTypeError(f"{text!r}: give a whole number of cycles >= 2, e.g. 60")
+    return n
+
+
 def _finite_or_none(x):
     x = float(x)
     return x if math.isfinite(x) else None
@@ -361,11 +385,98 @@ def cmd_bifurcation(args, veh, title) -> int:
     return 0
 
 
+def cmd_continuation(args, veh, title) -> int:
+    """``jaxrail bifurcation --continuation START:STOP``: the branch of limit cycles from the Hopf point and its
+    fold (:func:`jaxrail.nonlinear_critical_mode`)."""
+    import numpy as np
+
+    from ..analysis.limit_cycles import nonlinear_critical_mode
+    from ..core.results import result_name
+
+    start, stop = args.continuation
+    try:
+        model, veh, geometry, entry = _model(args, veh, title)
+        print(f"limit cycles from the Hopf point in [{start:g}, {stop:g}] m/s (at most {args.max_points} cycles)...",
+              file=sys.stderr, flush=True)
+        t = time.perf_counter()
+        res = nonlinear_critical_mode(model, start, stop, max_points=args.max_points)
+        vnl = float(res.speed)
+        wall = time.perf_counter() - t
+    except ValueError as err:
+        return _refuse("bifurcation", err)
+    br = res.branch
+    n = int(br.n_points)
+    V, T = np.asarray(br.speed)[:n], np.asarray(br.period)[:n]
+    amp = 1e3 * np.asarray(br.amplitude)[:n]
+    stable, fold = np.asarray(br.stable)[:n], np.asarray(br.fold)[:n]
+    flange, pd = np.asarray(br.flange_contact)[:n], np.asarray(br.period_doubling)[:n]
+    vc = float(res.linear_speed)
+    rep = {
+        "vehicle": title, "model": entry.name, "geometry": geometry, "creep": args.creep,
+        "interval_m_per_s": [start, stop],
+        "hopf_speed_m_per_s": _finite_or_none(br.hopf_speed),
+        "hopf_frequency_hz": _finite_or_none(br.hopf_frequency),
+        "nonlinear_critical_speed_m_per_s": _finite_or_none(vnl) if vnl != math.inf else "inf",
+        "fold": bool(res.fold),
+        "fold_amplitude_mm": [_finite_or_none(1e3 * float(a)) for a in np.asarray(res.amplitude)],
+        "result": result_name(int(res.result)),
+        "speeds_m_per_s": V.tolist(), "periods_s": T.tolist(),
+        "amplitude_mm": [[_finite_or_none(a) for a in row] for row in amp],
+        "stable": stable.tolist(), "folds": fold.tolist(), "period_doubling": pd.tolist(),
+        "flange_contact": flange.tolist(),
+        "branch_result": result_name(int(br.result)), "cycles": n, "wall_seconds": wall,
+    }
+    if args.out:
+        np.savez(args.out, speeds=V, periods=T, amplitude=amp / 1e3, stable=stable, fold=fold, period_doubling=pd,
+                 flange_contact=flange, multipliers=np.asarray(br.multipliers)[:n], states=np.asarray(br.state)[:n],
+                 hopf_speed=float(br.hopf_speed), nonlinear_critical_speed=vnl, linear_critical_speed=vc,
+                 fold_amplitude=np.asarray(res.amplitude), result=int(res.result), branch_result=int(br.result))
+        rep["saved"] = args.out if args.out.endswith(".npz") else args.out + ".npz"
+    if args.plot:
+        from ..plot import limit_cycles
+
+        limit_cycles(br, critical=res, title=f"{title}, {geometry}").savefig(args.plot, dpi=120)
+        rep["plot"] = args.plot
+    if args.json:
+        json.dump(rep, sys.stdout, indent=2)
+        print()
+        return 0
+    f = lambda x, w, p: f"{'-':>{w}s}" if not math.isfinite(x) else f"{x:{w}.{p}f}"  # noqa: E731
+    print(f"jaxrail bifurcation --continuation — {title}, {entry.words}, {geometry}, {_describe(args, entry, veh)}")
+    print(f"  Hopf point {float(br.hopf_speed):.3f} m/s, {float(br.hopf_frequency):.3f} Hz; {n} cycles "
+          f"({result_name(int(br.result))}) in {wall:.1f} s")
+    cols = "".join(f"  {'wheelset ' + str(i + 1) + ' [mm]':>16s}" for i in range(amp.shape[1]))
+    print(f"  {'V [m/s]':>10s}  {'period [s]':>10s}{cols}  stability")
+    for i in range(n):
+        marks = "stable" if stable[i] else "unstable"
+        marks += "   <- fold" if fold[i] else ""
+        marks += "   period doubling" if pd[i] else ""
+        marks += "   flange contact" if flange[i] else ""
+        row = "".join(f"  {f(a, 16, 4)}" for a in amp[i])
+        print(f"  {V[i]:10.3f}  {T[i]:10.4f}{row}  {marks}")
+    if res.fold:
+        words = f"{vnl:.3f} m/s (the fold: a stable cycle of {1e3 * float(res.amplitude[0]):.2f} mm)"
+    elif math.isfinite(vnl) and int(res.result) == 0:
+        words = f"{vnl:.3f} m/s (the Hopf point: the branch leaves it stable)"
+    else:
+        words = f"{vnl:g} m/s ({result_name(int(res.result))})"
+    print(f"  nonlinear critical speed V_nl: {words}")
+    print(f"  linear critical speed V_c: {vc:.3f} m/s (the model linearized)")
+    print_outputs(rep)
+    return 0
+
+
 def _simulate(args) -> int:
     return cmd_simulate(args, *vehicle_from_args(args, "simulate", examples_of()))
 
 
 def _bifurcation(args) -> int:
+    if args.continuation is not None:
+        return cmd_continuation(args, *vehicle_from_args(args, "bifurcation", examples_of()))
+    if args.speeds is None:
+        print("jaxrail bifurcation: give --speeds START:STOP:NUM (ensemble runs on a grid) or --continuation "
+              "START:STOP (the branch of limit cycles from the Hopf point).", file=sys.stderr)
+        return 2
     return cmd_bifurcation(args, *vehicle_from_args(args, "bifurcation", examples_of()))
 
 
@@ -406,12 +517,19 @@ def add_parsers(sub) -> None:
         description="Bifurcation diagram of a nonlinear vehicle model (--model; default the first-order model "
                     "(52,8) of a rigidly guided vehicle): at each speed one run from a large and "
                     "one from a small lateral offset, all in one compiled ensemble; the nonlinear critical speed "
-                    "V_nl is the lowest speed whose large-offset run sustains a hunting cycle.",
+                    "V_nl is the lowest speed whose large-offset run sustains a hunting cycle. With --continuation "
+                    "instead: the branch of limit cycles from the Hopf point (shooting and pseudo-arclength "
+                    "continuation), stable and unstable, and V_nl as its lowest fold.",
         epilog="Exit status: 0 when the diagram is computed (runs that derail or fail are marked in the table); "
                "2 for a bad argument.")
     model_args(bif)
-    bif.add_argument("--speeds", type=_speed_grid, required=True, metavar="START:STOP:NUM",
-                     help="speed grid [m/s], e.g. 60:100:21")
+    bif.add_argument("--speeds", type=_speed_grid, metavar="START:STOP:NUM",
+                     help="speed grid [m/s] of the ensemble runs, e.g. 60:100:21")
+    bif.add_argument("--continuation", type=_interval, metavar="START:STOP",
+                     help="instead of the runs: the branch of limit cycles from the first Hopf point in [START, STOP] "
+                          "m/s by continuation, its stability and folds, and the fold as V_nl (e.g. 20:250)")
+    bif.add_argument("--max-points", type=_points, metavar="N", default=60,
+                     help="with --continuation: at most N cycles on the branch (default 60)")
     bif.add_argument("--t1", type=_duration, metavar="SECONDS", default=15.0,
                      help="length of each run [s] (default 15)")
     bif.add_argument("--y0-large", type=_offset, metavar="METRES",
