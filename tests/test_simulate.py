@@ -110,16 +110,23 @@ def test_throw_raises_where_the_result_code_would_report_a_failure():
         jr.simulate(model, speed=30.0, t1=1.0, y0_lateral=0.003, max_steps=5, throw=True)
 
 
-def test_message_names_a_limit_cycle_in_flange_contact():
+def test_message_names_a_limit_cycle_only_when_it_has_settled():
+    """30 m/s: the offset dies out. 110 m/s: the stable cycle of the continuation (``python
+    experiments/limit_cycles.py``: 5.79 mm at 110.23 m/s, in flange contact) is reached within 30 s and named, with
+    that amplitude; after 6 s the run still grows, and says so with its rate. 90 m/s, near the fold (88.78 m/s),
+    approaches its 4.08 mm cycle so slowly that it still grows by more than 1 % per cycle after 30 s."""
     model = jr.FirstOrderModel(jr.examples.two_axle())
-    out = jr.ensemble(model, jnp.array([30.0, 110.0, 180.0]), t1=6.0, y0_lateral=0.005, n_save=301)
-    words = out.message().split("; ")
-    print("\n" + out.message())
-    assert words[0] == "ok"  # 30 m/s: the offset dies out
-    # 110 m/s (1.25 x the model's own linear critical speed): a cycle (4.7 mm) inside the 7 mm flange clearance;
-    # 180 m/s: a cycle (8.5 mm) on the flange spring
-    assert words[1].startswith("ok, hunting:") and words[1].endswith("mm limit cycle")
-    assert words[2].startswith("ok, hunting:") and words[2].endswith("limit cycle in flange contact")
+    speeds = jnp.array([30.0, 90.0, 110.0])
+    long = jr.ensemble(model, speeds, t1=30.0, y0_lateral=0.004, n_save=1501)
+    short = jr.ensemble(model, speeds, t1=6.0, y0_lateral=0.004, n_save=1501)  # the same program
+    words, early = long.message().split("; "), short.message().split("; ")
+    print("\n" + long.message() + "\n" + short.message())
+    assert words[0] == early[0] == "ok"
+    assert words[1].startswith("ok, hunting: growing, ") and float(long.amplitude[1]) < 4.08e-3
+    assert words[2].startswith("ok, hunting: ") and words[2].endswith(" mm limit cycle in flange contact")
+    assert abs(float(long.amplitude[2]) - 5.79e-3) < 0.05e-3
+    for w in early[1:]:
+        assert w.startswith("ok, hunting: growing, ") and "% per cycle" in w
 
 
 def test_checks_read_concrete_values_on_the_host_and_skip_traced_ones():

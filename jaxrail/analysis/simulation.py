@@ -100,25 +100,64 @@ class Simulation(eqx.Module):
         """The saved states, named as in a ``diffrax.Solution`` (the same array as ``states``)."""
         return self.states
 
-    def message(self, hunting_threshold: float = 5e-4) -> str:
+    def message(self, hunting_threshold: float = 5e-4, converged: float = 0.01) -> str:
         """The outcome of each run in words: its result code, and whether it ends on a hunting cycle.
 
-        A run ends *hunting* when its amplitude over the tail window is at least ``hunting_threshold`` [m]
-        (0.5 mm); *in flange contact* when a wheelset also passed the flange clearance at a saved point. Runs are
-        separated by ``"; "``. Example: ``"ok, hunting: 5.8 mm limit cycle in flange contact"``.
+        A run *hunts* when its amplitude over the tail window is at least ``hunting_threshold`` [m] (0.5 mm). It
+        is called a *limit cycle* only when the cycle has settled: the leading wheelset's half-cycle amplitudes over
+        the run's second half (the largest excursion from the median between two crossings of it) change by at most
+        ``converged`` (1 %) per cycle over the last two cycles; otherwise the words say *growing* or *decaying*,
+        with the amplitude at the end and the change per cycle, or that the run holds too few cycles to tell.
+        *In flange contact*: a wheelset also passed the flange clearance at a saved point. Runs are separated by
+        ``"; "``. Example: ``"ok, hunting: 5.8 mm limit cycle in flange contact"``, ``"ok, hunting: growing,
+        3.7 mm at the end, +4.1 % per cycle"``.
         """
         codes = np.atleast_1d(np.asarray(self.result))
         amps = np.broadcast_to(np.asarray(self.amplitude, dtype=float), codes.shape)
         flange = np.broadcast_to(np.asarray(self.flange_contact, dtype=bool), codes.shape)
+        lead = np.asarray(self.y, dtype=float)[..., 0].reshape(codes.shape + (-1,))
+        ts = np.broadcast_to(np.asarray(self.ts, dtype=float), lead.shape)
         words = []
-        for code, amp, fl in zip(codes, amps, flange):
+        for code, amp, fl, y, t in zip(codes, amps, flange, lead, ts):
             text = result_name(code)
             if int(code) in (RESULT.ok, RESULT.nadal) and np.isfinite(amp) and amp >= hunting_threshold:
-                text += f", hunting: {1e3 * amp:.1f} mm limit cycle" + (" in flange contact" if fl else "")
+                end, rate = _cycle_trend(y, t, _second_half(t))
+                where = " in flange contact" if fl else ""
+                if rate is None:
+                    text += f", hunting: {1e3 * amp:.1f} mm{where} (too few cycles to tell whether it is a limit cycle)"
+                elif abs(rate) <= converged:
+                    text += f", hunting: {1e3 * amp:.1f} mm limit cycle{where}"
+                else:
+                    trend = "growing" if rate > 0 else "decaying"
+                    text += f", hunting: {trend}, {1e3 * end:.1f} mm at the end, {100 * rate:+.1f} % per cycle{where}"
             elif fl:
                 text += ", flange contact during the run"
             words.append(text)
         return "; ".join(words)
+
+
+def _second_half(t):
+    """The window of a run's saved times ``t`` in which :meth:`Simulation.message` follows the cycle: its second
+    half."""
+    return t >= t[-1] - 0.5 * (t[-1] - t[0])
+
+
+def _cycle_trend(y, t, window):
+    """``(amplitude at the end [m], relative change per cycle)`` of the oscillation of the samples ``y`` in
+    ``window``: half-cycle amplitudes are the largest excursions from the window's median between two crossings of
+    it (the incomplete first and last half-cycles dropped); the change per cycle is the larger of the last two
+    one-cycle ratios minus one, by magnitude. ``(nan, None)`` with fewer than four complete half-cycles."""
+    ok = window & np.isfinite(y)
+    y = y[ok]
+    if y.size < 8:
+        return np.nan, None
+    x = y - np.median(y)
+    cross = np.flatnonzero(np.signbit(x[1:]) != np.signbit(x[:-1])) + 1
+    halves = [np.max(np.abs(x[a:b])) for a, b in zip(cross[:-1], cross[1:])]
+    if len(halves) < 4:
+        return np.nan, None
+    r1, r2 = halves[-1] / halves[-3] - 1, halves[-2] / halves[-4] - 1
+    return halves[-1], (r1 if abs(r1) >= abs(r2) else r2)
 
 
 def stack_models(models) -> AbstractVehicleModel:
