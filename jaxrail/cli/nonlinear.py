@@ -60,14 +60,23 @@ def _offset(text):
     return _number(text, "initial lateral offset [m]")
 
 
-def _n_save(text):
+def _count(text, what):
+    """A whole number >= 2 of ``what``, or the argument's error."""
     try:
         n = int(text)
     except ValueError:
         n = 0
     if n < 2:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 2 (saved time points), got {text}")
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 2 ({what}), got {text}")
     return n
+
+
+def _n_save(text):
+    return _count(text, "saved time points")
+
+
+def _points(text):
+    return _count(text, "cycles on the branch")
 
 
 def _speed_grid(text):
@@ -98,14 +107,16 @@ def _interval(text):
     return start, stop
 
 
-def _points(text):
-    try:
-        n = int(text)
-    except ValueError:
-        n = 0
-    if n < 2:
-        raise argparse.ArgumentTypeError(f"{text!r}: give a whole number of cycles >= 2, e.g. 60")
-    return n
+def _print_json(report: dict) -> int:
+    """Print a command's report as JSON (``--json``); its exit status 0."""
+    json.dump(report, sys.stdout, indent=2)
+    print()
+    return 0
+
+
+def _cell(x, width, digits):
+    """A table cell: ``x`` with ``digits`` decimals in ``width`` characters, ``-`` where it is not finite."""
+    return f"{'-':>{width}s}" if not math.isfinite(x) else f"{x:{width}.{digits}f}"
 
 
 def _finite_or_none(x):
@@ -359,10 +370,8 @@ def cmd_bifurcation(args, veh, title) -> int:
                     model_linear_speed=vc_model).savefig(args.plot, dpi=120)
         rep["plot"] = args.plot
     if args.json:
-        json.dump(rep, sys.stdout, indent=2)
-        print()
-        return 0
-    f = lambda x, w, p: f"{'-':>{w}s}" if not math.isfinite(x) else f"{x:{w}.{p}f}"  # noqa: E731
+        return _print_json(rep)
+    f = _cell
     print(f"jaxrail bifurcation — {title}, {entry.words}, {geometry}, {_describe(args, entry, veh)}")
     print(f"  {2 * num} runs of {args.t1:g} s from y0 = {y_l:g} mm (large) and {y_s:g} mm (small)")
     print("  amplitude: half peak-to-peak of wheelset 1 over the last quarter of a run; decay: its ratio to the "
@@ -438,10 +447,8 @@ def cmd_continuation(args, veh, title) -> int:
         limit_cycles(br, critical=res, title=f"{title}, {geometry}").savefig(args.plot, dpi=120)
         rep["plot"] = args.plot
     if args.json:
-        json.dump(rep, sys.stdout, indent=2)
-        print()
-        return 0
-    f = lambda x, w, p: f"{'-':>{w}s}" if not math.isfinite(x) else f"{x:{w}.{p}f}"  # noqa: E731
+        return _print_json(rep)
+    f = _cell
     print(f"jaxrail bifurcation --continuation — {title}, {entry.words}, {geometry}, {_describe(args, entry, veh)}")
     print(f"  Hopf point {float(br.hopf_speed):.3f} m/s, {float(br.hopf_frequency):.3f} Hz; {n} cycles "
           f"({result_name(int(br.result))}) in {wall:.1f} s")
