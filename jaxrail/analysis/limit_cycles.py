@@ -26,9 +26,10 @@ critical speed ``V_c``, :func:`jaxrail.linear_critical_mode`). Here it is follow
 
 The nonlinear critical speed (:func:`nonlinear_critical_speed`) is the lowest speed at which a stable cycle
 exists on the branch born at the first Hopf point: the lowest fold at which the branch becomes stable, or ``V_c``
-where the branch leaves the Hopf point stable and stays above it. The fold is solved as its own system
-``g(y, V) = 0, g_y(y, V) phi = 0, <phi0, phi> = 1`` (``y = (x0, T)``), with ``optimistix``'s Newton solver and the
-implicit function theorem for its derivatives with respect to the model's parameters.
+where the branch leaves the Hopf point stable and stays above it. The fold is located on the branch (regula falsi
+on ``dV/ds``); the implicit function theorem on the fold gives its derivatives with respect to the model's
+parameters: those of its speed from first derivatives of the shooting map, those of its amplitude and period from
+the fold system ``g(y, V) = 0, g_y(y, V) phi = 0, <phi0, phi> = 1`` (``y = (x0, T)``) in a backward pass.
 
 Scope: only the branch connected to the first Hopf point of ``[v_min, v_max]`` is followed; cycles on other
 branches (isolas, branches born at other equilibria) are out of reach of the continuation: the ensemble diagram
@@ -44,8 +45,6 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
-import lineax as lx
-import optimistix as optx
 
 from ..core._custom_types import Array, ArrayLike
 from ..core.checks import as_array
@@ -522,33 +521,69 @@ def _fold_speed(prob: _Problem, u, Jg, p):
     return (u[m + 1] + dv) * prob.scale[m + 1]
 
 
-def _fold_polish(prob: _Problem, u, t, p, valid):
-    """The fold cycle as the solution of ``g = 0, g_y phi = 0, <phi0, phi> = 1`` (optimistix Newton from the fold
-    found on the branch), so that the cycle's amplitude and period have implicit derivatives too."""
+def _fold_cycle(prob: _Problem, u, Jg, p, valid):
+    """Amplitude per wheelset [m] and period [s] of the fold cycle at the scaled unknowns ``u`` (found on the
+    branch), with the implicit derivatives of the fold system ``F(w) = (g, g_y phi, <phi, phi0> - 1) = 0``
+    (``w = (y, V, phi)``, ``y = (x0, T)``) with respect to the model's arrays.
+
+    The values need no second derivatives; the backward pass (only under ``jax.grad``/``jax.vjp``) forms ``F_w``
+    (second derivatives of the shooting map), solves ``F_w^T mu = -o_w^T o_bar`` by least squares (finite where
+    ``valid`` is false and the system is the identity) and returns ``o_bar o_p + mu^T F_p``."""
     m = prob.m
     sg = jax.lax.stop_gradient
-    u0, p = sg(u), sg(p)
-    phi0 = sg(t[:m + 1] / jnp.linalg.norm(t[:m + 1]))
+    dyn, static = eqx.partition(prob.model, eqx.is_array)
+    u, p, valid = sg(u), sg(p), sg(valid)
+    gy = sg(jnp.concatenate([Jg[:, :m + 1], p[None, :m + 1]]))
+    phi = jnp.linalg.svd(gy)[2][-1]  # the right null vector at the fold
+    w = jnp.concatenate([u, phi])
 
-    def g(y, V, pr):
-        return jnp.concatenate([pr.periodicity(jnp.concatenate([y, V[None]])), (p[:m + 1] @ (y - u0[:m + 1]))[None]])
+    # every traced value enters as an argument (a custom_vjp's backward pass may not close over the forward's)
+    aux = (p, valid, prob.base, prob.scale, w)
 
-    w0 = jnp.concatenate([u0, phi0])
+    def with_model(d, a):
+        return _Problem(model=eqx.combine(d, static), base=a[2], scale=a[3], n_steps=prob.n_steps,
+                        periodic=prob.periodic)
 
-    def fn(w, pr):
-        y, V, phi = w[:m + 1], w[m + 1], w[m + 2:]
-        gy_phi = jax.jvp(lambda yy: g(yy, V, pr), (y,), (phi,))[1]
-        # without a fold (``valid`` false): the identity system, solved at once and finite in every derivative
-        return jnp.where(valid, jnp.concatenate([g(y, V, pr), gy_phi, (phi0 @ phi - 1.0)[None]]), w - w0)
+    def outputs_at(u_, d, a):
+        return with_model(d, a).amplitude(u_), u_[m] * a[3][m]
 
-    # an SVD for the implicit derivatives: finite (and unused) where there is no fold and the system is singular
-    sol = optx.root_find(fn, optx.Newton(rtol=1e-9, atol=1e-9), w0, args=prob,
-                         max_steps=16, throw=False, adjoint=optx.ImplicitAdjoint(linear_solver=lx.SVD()))
-    w = sol.value
-    return w[:m + 2], (sol.result == optx.RESULTS.successful) & jnp.all(jnp.isfinite(w))
+    def fn(w_, d, a):
+        p_, valid_, _, _, w0 = a
+        pr = with_model(d, a)
+        y, V, ph = w_[:m + 1], w_[m + 1], w_[m + 2:]
+
+        def g(yy):
+            phase = p_[:m + 1] @ (yy - w0[:m + 1])
+            return jnp.concatenate([pr.periodicity(jnp.concatenate([yy, V[None]])), phase[None]])
+
+        full = jnp.concatenate([g(y), jax.jvp(g, (y,), (ph,))[1], (w0[m + 2:] @ ph - 1.0)[None]])
+        return jnp.where(valid_, full, w_ - w0)
+
+    @jax.custom_vjp
+    def cycle(d, a):
+        return outputs_at(a[4][:m + 2], d, a)
+
+    def fwd(d, a):
+        return cycle(d, a), (d, a)
+
+    def bwd(res, ct):
+        d, a = res
+        w_ = a[4]
+        _, out_vjp = jax.vjp(lambda dd, uu: outputs_at(uu, dd, a), d, w_[:m + 2])
+        d_direct, u_bar = out_vjp(ct)
+        w_bar = jnp.concatenate([u_bar, jnp.zeros(m + 1)])
+        Fw = jax.jacfwd(lambda ww: fn(ww, d, a))(w_)
+        mu = jnp.linalg.lstsq(Fw.T, -w_bar)[0]
+        _, f_vjp = jax.vjp(lambda dd: fn(w_, dd, a), d)
+        (d_implicit,) = f_vjp(mu)
+        total = jax.tree_util.tree_map(lambda x, y: jnp.where(a[1], x + y, 0.0 * x), d_direct, d_implicit)
+        return total, jax.tree_util.tree_map(jnp.zeros_like, a)
+
+    cycle.defvjp(fwd, bwd)
+    return cycle(dyn, aux)
 
 
-def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan, polish):
+def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
     dyn, static = eqx.partition(model, eqx.is_array)
     frozen = eqx.combine(jax.lax.stop_gradient(dyn), static)
     mode = _critical_mode(model, v_lo, v_hi, n_scan, 24, method)  # the Hopf point, with its implicit derivatives
@@ -558,24 +593,17 @@ def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_sc
     m = prob_sg.m
     j, supercritical = _fold_index(branch, inner["t"][:, m + 1])
     u, fold_ok, Jg, p = _fold_on_branch(prob_sg, inner, j)
-    t = _tangent(Jg, _phase(prob_sg, u), inner["t"][jnp.maximum(j - 1, 0)])
     # where there is no fold, the derivative paths below run on the centred state (an equilibrium: a finite flow
     # of any period) with identity matrices, so that their unused derivatives stay finite
-    valid = jax.lax.stop_gradient(fold_ok & jnp.all(jnp.isfinite(u)) & jnp.all(jnp.isfinite(t)))
+    valid = jax.lax.stop_gradient(fold_ok & jnp.all(jnp.isfinite(u)) & jnp.all(jnp.isfinite(Jg)))
     scale = prob_sg.scale
     u_rest = jnp.concatenate([prob_sg.base[jnp.asarray(prob_sg.periodic)] / scale[:m], jnp.full(2, 100.0)])
     u = jnp.where(valid, u, u_rest)
     Jg = jnp.where(valid, Jg, jnp.eye(m, m + 2))
     p = jnp.where(valid, p, jnp.zeros(m + 2).at[m].set(1.0))
-    t = jnp.where(valid, t, jnp.zeros(m + 2).at[0].set(1.0))
     prob = _Problem(model=model, base=prob_sg.base, scale=scale, n_steps=prob_sg.n_steps, periodic=prob_sg.periodic)
     v_fold = _fold_speed(prob, u, Jg, p)
-    if polish:
-        w, polished = _fold_polish(prob, u, t, p, valid)
-        fold_ok = fold_ok & polished
-        v_fold = w[m + 1] * prob.scale[m + 1]
-        u = w
-    amp = prob.amplitude(u)
+    amp, fold_period = _fold_cycle(prob, u, Jg, p, valid)
     has_fold = j >= 0
     code_h = hopf.result
     code = jnp.where(code_h != RESULT.ok, code_h,
@@ -589,14 +617,14 @@ def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_sc
     at_fold = has_fold & fold_ok
     at_hopf = (code == RESULT.ok) & ~has_fold
     amplitude = jnp.where(at_fold, amp, jnp.where(at_hopf, 0.0, jnp.nan))
-    period = jnp.where(at_fold, u[m] * prob.scale[m], jnp.where(at_hopf, 2 * jnp.pi / hopf.omega, jnp.nan))
+    period = jnp.where(at_fold, fold_period, jnp.where(at_hopf, 2 * jnp.pi / hopf.omega, jnp.nan))
     return NonlinearCriticalSpeed(speed=speed, amplitude=amplitude, period=period, fold=at_fold, linear_speed=vc,
                                   branch=branch, result=code.astype(jnp.int32))
 
 
 @stored_jit
-def _nonlinear_stored(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan, polish):
-    return _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan, polish)
+def _nonlinear_stored(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
+    return _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan)
 
 
 def nonlinear_critical_mode(model: AbstractVehicleModel, v_min: ArrayLike, v_max: ArrayLike, *, n_steps: int = 256,
@@ -611,7 +639,7 @@ def nonlinear_critical_mode(model: AbstractVehicleModel, v_min: ArrayLike, v_max
     """
     lo, hi, method = _checked(model, v_min, v_max, n_steps, max_points, method, "nonlinear_critical_speed")
     return _nonlinear_stored(model, lo, hi, int(n_steps), int(max_points), float(ds), float(ds_max), method,
-                             int(n_scan), True)
+                             int(n_scan))
 
 
 def nonlinear_critical_speed(model: AbstractVehicleModel, v_min: ArrayLike, v_max: ArrayLike, *,
@@ -643,4 +671,4 @@ def nonlinear_critical_speed(model: AbstractVehicleModel, v_min: ArrayLike, v_ma
     """
     lo, hi, method = _checked(model, v_min, v_max, n_steps, max_points, method, "nonlinear_critical_speed")
     return _nonlinear_stored(model, lo, hi, int(n_steps), int(max_points), float(ds), float(ds_max), method,
-                             int(n_scan), False).speed
+                             int(n_scan)).speed
