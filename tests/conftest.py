@@ -11,14 +11,15 @@ jax.config.update("jax_numpy_dtype_promotion", "strict")
 
 # the test files that take longest (about 5-150 s each on the 2-core machine), ranked by the sum of their times on an
 # empty and on a warm compilation cache (test_limit_cycles.py first: the README's continuation block then reads its
-# compiled program instead of compiling it at the same time on the other worker): the two workers take whole files in collection order (pyproject.toml:
-# --dist loadfile --no-loadscope-reorder), so these start first and the many short files fill in at the end,
-# instead of a worker finishing alone on a long file
+# compiled program instead of compiling it at the same time on the other worker): the two workers take whole files
+# in collection order (pyproject.toml: --dist loadfile --no-loadscope-reorder), so these start first and the many
+# short files fill in at the end, instead of a worker finishing alone on a long file
 _LONG_FIRST = (
-    "test_limit_cycles.py", "test_planted_errors.py", "test_readme.py", "test_second_order.py", "test_structured_critical_speed.py",
-    "test_model_contract.py", "test_readme_commands.py", "test_suspension_notebook.py", "test_design.py",
-    "test_conicity.py", "test_simulate.py", "test_stability_notebook.py", "test_cli_nonlinear.py",
-    "test_cli_suspension.py", "test_sweep.py", "test_nonlinear_hunting_notebook.py", "test_first_order.py",
+    "test_limit_cycles.py", "test_planted_errors.py", "test_readme.py", "test_second_order.py",
+    "test_structured_critical_speed.py", "test_model_contract.py", "test_readme_commands.py",
+    "test_suspension_notebook.py", "test_design.py", "test_conicity.py", "test_simulate.py",
+    "test_stability_notebook.py", "test_cli_nonlinear.py", "test_cli_suspension.py", "test_sweep.py",
+    "test_nonlinear_hunting_notebook.py", "test_first_order.py",
     "test_geometry.py", "test_suspended.py", "test_startup.py", "test_study_cli.py", "test_readme_tables.py",
     "test_model_gaps.py", "test_geometry_notebook.py", "test_critical_speed.py", "test_bogie.py",
     "test_suspension_design.py", "test_vehicle_files.py", "test_creep_gaps.py", "test_contact_source.py",
