@@ -462,7 +462,7 @@ def bifurcation(diagram, linear_speed: float | None = None, title: str | None = 
 def limit_cycles(branch, *, wheelset: int = 0, critical=None, title: str | None = None, ax=None) -> Figure:
     """Limit-cycle amplitude [mm] of one wheelset against speed [m/s] along a branch of :func:`jaxrail.limit_cycles`:
     stable cycles solid, unstable dashed, folds and period doublings marked, from the Hopf point (amplitude 0);
-    ``critical`` (a :class:`jaxrail.NonlinearCriticalSpeed`) adds its fold and the linear ``V_c``."""
+    ``critical`` (a :class:`jaxrail.NonlinearCriticalSpeed`) marks its fold cycle, ``V_nl``."""
     fig, (a,) = _figure(ax, width=7, height=4)
     n = int(branch.n_points)
     V = np.concatenate([[float(branch.hopf_speed)], np.asarray(branch.speed)[:n]])

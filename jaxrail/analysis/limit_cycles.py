@@ -10,14 +10,15 @@ critical speed ``V_c``, :func:`jaxrail.linear_critical_mode`). Here it is follow
   ``V`` and every model parameter, forward and reverse differentiable, and its monodromy matrix
   ``M = d phi_T / d x0`` is one ``jax.jacfwd``. Its error is that of the fixed step, about
   ``(|lambda|_max T / n_steps)^5`` relative (``|lambda|_max`` the fastest rate of the model, ``T`` the period).
-- **Equations.** Periodicity ``phi_T(x0) - x0 = 0`` (the states of ``cyclic_indices``, coordinates the vector
-  field does not depend on, need not return), the phase condition ``<f(x_prev), x0 - x_prev> = 0`` (a section
-  through the previous cycle) and the pseudo-arclength condition ``<t, z - z_prev> = ds`` in scaled variables
-  ``z = (x0, T, V)``: one millimetre of the leading wheelset's shift, 1 % of the period and 1 % of ``V_c`` are one
-  unit each.
-- **Continuation.** A predictor along the tangent ``t`` (the null vector of the Jacobian, from the last Newton
-  matrix), Newton's method as corrector (one ``jax.jacfwd`` of the shooting map and one LU solve per iteration),
-  and a step ``ds`` that grows after quick convergence and halves after a failure. The first step leaves the
+- **Equations.** Periodicity ``phi_T(x0) - x0 = 0`` (the model's ``cyclic_indices`` are left out: coordinates
+  the rest of the state does not depend on, and states held constant), the phase condition
+  ``<f(x_prev), x0 - x_prev> = 0`` (a section through the previous cycle) and the pseudo-arclength condition
+  ``<t, z - z_prev> = ds`` in scaled variables ``z = (x0, T, V)``: one millimetre of the leading wheelset's
+  shift, 1 % of the period and 1 % of ``V_c`` are one unit each.
+- **Continuation.** A predictor along the tangent ``t`` (the null vector of the Jacobian at the last cycle),
+  Broyden's method as corrector from that Jacobian (rank-one updates, no differentiation inside the corrector),
+  one ``jax.jacfwd`` of the shooting map at each new cycle (its Jacobian, tangent and monodromy matrix), and a
+  step ``ds`` that grows after quick convergence and halves after a failure. The first step leaves the
   Hopf point along the real part of the critical eigenvector.
 - **Per cycle:** speed, period, amplitude per wheelset (half the peak-to-peak lateral shift, refined by a parabola
   through the three samples at each extreme), the Floquet multipliers (eigenvalues of ``M``; one is 1, the phase
@@ -47,7 +48,6 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..core._custom_types import Array, ArrayLike
-from ..core.checks import as_array
 from ..core.results import RESULT
 from ..core.runtime import stored_jit
 from ..models.base import START_MARGIN, AbstractVehicleModel
@@ -57,8 +57,8 @@ __all__ = ["LimitCycleBranch", "limit_cycles", "nonlinear_critical_speed", "Nonl
            "nonlinear_critical_mode"]
 
 A_REF = 1e-3  #: the amplitude [m] of the leading wheelset that is one unit of the scaled continuation variables
-_NEWTON_TOL = 1e-9  #: Newton's convergence: largest scaled correction (1 nm on a 1 mm cycle)
-_NEWTON_ITER = 12
+_CORRECTOR_TOL = 1e-9  #: the corrector's convergence: largest scaled correction (1 pm on a 1 mm cycle)
+_CORRECTOR_ITER = 12
 _TRIVIAL = 1e-6  #: a Floquet multiplier this close to 1 may be the trivial one
 
 
@@ -123,6 +123,10 @@ class _Problem(eqx.Module):
 
     def full(self, xp):
         return self.base.at[jnp.asarray(self.periodic)].set(xp)
+
+    def start(self):
+        """The scaled unknowns of the Hopf point: the centred state, the Hopf period and speed (100 units each)."""
+        return jnp.concatenate([self.base[jnp.asarray(self.periodic)] / self.scale[:self.m], jnp.full(2, 100.0)])
 
     def flow(self, xp, T, V, trajectory=False):
         """``phi_T(x0)`` by ``n_steps`` Tsit5 steps in ``tau = t / T``; with ``trajectory`` also the states."""
@@ -210,7 +214,7 @@ def _broyden(F, u0, J):
 
     def cond(c):
         u, r, J, step, k, ok, bad = c
-        return (k < _NEWTON_ITER) & ~ok & ~bad
+        return (k < _CORRECTOR_ITER) & ~ok & ~bad
 
     def body(c):
         u, r, J, step, k, ok, bad = c
@@ -219,7 +223,7 @@ def _broyden(F, u0, J):
         u = u + du
         rn = F(u)
         J = J + jnp.outer(rn, du) / jnp.maximum(du @ du, 1e-300)  # J du = -r: the secant condition J' du = rn - r
-        ok = size < _NEWTON_TOL * jnp.maximum(1.0, jnp.max(jnp.abs(u[:-2])))
+        ok = size < _CORRECTOR_TOL * jnp.maximum(1.0, jnp.max(jnp.abs(u[:-2])))
         bad = ~jnp.isfinite(size) | ((k > 0) & (size > 0.9 * step))
         return u, rn, J, size, k + 1, ok, bad
 
@@ -315,14 +319,13 @@ def _continue(prob: _Problem, hopf: _Hopf, v_lo, v_hi, max_points, ds0, ds_max):
     nw = prob.model.n_wheelsets
     ok0 = hopf.result == RESULT.ok
     scale = prob.scale
-    T0, V0 = scale[m] * 100.0, scale[m + 1] * 100.0
-    u_h = jnp.concatenate([prob.base[jnp.asarray(prob.periodic)] / scale[:m], jnp.stack([T0, V0]) / scale[m:]])
+    u_h = prob.start()
     re = hopf.re * A_REF / scale[:m]
     im = hopf.im * A_REF / scale[:m]
     t_h = jnp.concatenate([re / jnp.linalg.norm(re), jnp.zeros(2)])
     p_h = jnp.concatenate([im / jnp.maximum(jnp.linalg.norm(im), 1e-300), jnp.zeros(2)])
     # at the Hopf point itself the centred state is a cycle of every period and speed (zero columns for T and V):
-    # the first chord matrix is taken at the first predictor instead
+    # the first corrector's matrix is the Jacobian at the first predictor instead
     J_h = jax.jacfwd(prob.periodicity)(u_h + ds0 * t_h)
     clearance = jnp.max(prob.model.flange_clearance)
     derail = clearance + START_MARGIN
@@ -369,7 +372,7 @@ def _continue(prob: _Problem, hopf: _Hopf, v_lo, v_hi, max_points, ds0, ds_max):
     code0 = jnp.where(ok0, RESULT.incomplete, hopf.result)
     init = (jnp.zeros((), int), u_h, t_h, J_h, p_h, jnp.asarray(ds0, float), jnp.zeros((), int), ~ok0, code0,
             jnp.zeros(()), out)
-    k, *_, code, fa, out = jax.lax.while_loop(lambda c: ~c[7], step, init)
+    k, *_, code, _, out = jax.lax.while_loop(lambda c: ~c[7], step, init)
     return k, code, out
 
 
@@ -378,12 +381,16 @@ def _periodic_indices(model):
     return tuple(i for i in range(model.n_state) if i not in cyclic)
 
 
-def _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan, mode=None):
-    """The branch, its Hopf point, the shooting problem and the internal arrays (scaled unknowns, tangents);
-    ``mode``: the linear critical mode when it is known already."""
+def _linear_mode(model, v_lo, v_hi, n_scan, method):
+    """The first Hopf crossing of ``[v_lo, v_hi]`` as :func:`jaxrail.linear_critical_mode` finds it (its default
+    ``n_iter``), with its implicit derivatives: speed, eigenvalue, right and left eigenvectors, result code."""
+    return _critical_mode(model, v_lo, v_hi, n_scan, 24, method)
+
+
+def _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, mode):
+    """The branch from the Hopf point of the linear critical ``mode``, its Hopf point, the shooting problem and the
+    internal arrays (scaled unknowns, tangents)."""
     periodic = _periodic_indices(model)
-    if mode is None:
-        mode = _critical_mode(model, v_lo, v_hi, n_scan, 24, method)
     hopf = _hopf(model, mode, periodic)
     prob = _problem(model, hopf, n_steps, periodic)
     k, code, out = _continue(prob, hopf, v_lo, v_hi, max_points, ds0, ds_max)
@@ -395,7 +402,8 @@ def _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan,
 
 @stored_jit
 def _limit_cycles(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
-    return _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan)[0]
+    mode = _linear_mode(model, v_lo, v_hi, n_scan, method)
+    return _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, mode)[0]
 
 
 def _checked(model, v_start, v_stop, n_steps, max_points, method, name):
@@ -505,23 +513,29 @@ def _fold_on_branch(prob: _Problem, inner, j):
     return un, conv & ok, Jn, pa
 
 
-def _fold_speed(prob: _Problem, u, Jg, p):
+def _null_vectors(Jg, p):
+    """At a fold, the Jacobian ``g_y`` of the periodicity and phase rows with respect to ``y = (x0, T)`` is singular:
+    its left and right null vectors ``psi``, ``phi`` (one SVD), and ``g_V``, the column of the speed."""
+    m = Jg.shape[0]
+    gy = jax.lax.stop_gradient(jnp.concatenate([Jg[:, :m + 1], p[None, :m + 1]]))
+    U, _, Vt = jnp.linalg.svd(gy)
+    gV = jax.lax.stop_gradient(jnp.concatenate([Jg[:, m + 1], jnp.zeros(1)]))
+    return U[:, -1], Vt[-1], gV
+
+
+def _fold_speed(prob: _Problem, u, psi, gV):
     """The fold's speed [m/s] with its implicit derivatives: at a fold ``g_y`` is singular with left null vector
     ``psi``, and ``dV/dp = -psi^T g_p / psi^T g_V`` (first derivatives only)."""
     m = prob.m
     sg = jax.lax.stop_gradient
-    u, Jg, p = sg(u), sg(Jg), sg(p)
-    gy = jnp.concatenate([Jg[:, :m + 1], p[None, :m + 1]])
-    gV = jnp.concatenate([Jg[:, m + 1], jnp.zeros(1)])
-    U, _, _ = jnp.linalg.svd(gy)
-    psi = U[:, -1]
+    u = sg(u)
     r = prob.periodicity(u)  # depends on the model's parameters only
     den = psi @ gV
     dv = -(psi[:m] @ (r - sg(r))) / jnp.where(den != 0, den, 1.0)
     return (u[m + 1] + dv) * prob.scale[m + 1]
 
 
-def _fold_cycle(prob: _Problem, u, Jg, p, valid):
+def _fold_cycle(prob: _Problem, u, phi, p, valid):
     """Amplitude per wheelset [m] and period [s] of the fold cycle at the scaled unknowns ``u`` (found on the
     branch), with the implicit derivatives of the fold system ``F(w) = (g, g_y phi, <phi, phi0> - 1) = 0``
     (``w = (y, V, phi)``, ``y = (x0, T)``) with respect to the model's arrays.
@@ -533,9 +547,7 @@ def _fold_cycle(prob: _Problem, u, Jg, p, valid):
     sg = jax.lax.stop_gradient
     dyn, static = eqx.partition(prob.model, eqx.is_array)
     u, p, valid = sg(u), sg(p), sg(valid)
-    gy = sg(jnp.concatenate([Jg[:, :m + 1], p[None, :m + 1]]))
-    phi = jnp.linalg.svd(gy)[2][-1]  # the right null vector at the fold
-    w = jnp.concatenate([u, phi])
+    w = jnp.concatenate([u, phi])  # phi: the right null vector at the fold
 
     # every traced value enters as an argument (a custom_vjp's backward pass may not close over the forward's)
     aux = (p, valid, prob.base, prob.scale, w)
@@ -583,13 +595,13 @@ def _fold_cycle(prob: _Problem, u, Jg, p, valid):
     return cycle(dyn, aux)
 
 
+@stored_jit
 def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
     dyn, static = eqx.partition(model, eqx.is_array)
     frozen = eqx.combine(jax.lax.stop_gradient(dyn), static)
-    mode = _critical_mode(model, v_lo, v_hi, n_scan, 24, method)  # the Hopf point, with its implicit derivatives
+    mode = _linear_mode(model, v_lo, v_hi, n_scan, method)  # the Hopf point, with its implicit derivatives
     vc = mode[0]
-    branch, hopf, prob_sg, inner = _branch(frozen, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan,
-                                           mode)
+    branch, hopf, prob_sg, inner = _branch(frozen, v_lo, v_hi, n_steps, max_points, ds0, ds_max, mode)
     m = prob_sg.m
     j, supercritical = _fold_index(branch, inner["t"][:, m + 1])
     u, fold_ok, Jg, p = _fold_on_branch(prob_sg, inner, j)
@@ -597,13 +609,13 @@ def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_sc
     # of any period) with identity matrices, so that their unused derivatives stay finite
     valid = jax.lax.stop_gradient(fold_ok & jnp.all(jnp.isfinite(u)) & jnp.all(jnp.isfinite(Jg)))
     scale = prob_sg.scale
-    u_rest = jnp.concatenate([prob_sg.base[jnp.asarray(prob_sg.periodic)] / scale[:m], jnp.full(2, 100.0)])
-    u = jnp.where(valid, u, u_rest)
+    u = jnp.where(valid, u, prob_sg.start())
     Jg = jnp.where(valid, Jg, jnp.eye(m, m + 2))
     p = jnp.where(valid, p, jnp.zeros(m + 2).at[m].set(1.0))
     prob = _Problem(model=model, base=prob_sg.base, scale=scale, n_steps=prob_sg.n_steps, periodic=prob_sg.periodic)
-    v_fold = _fold_speed(prob, u, Jg, p)
-    amp, fold_period = _fold_cycle(prob, u, Jg, p, valid)
+    psi, phi, gV = _null_vectors(Jg, p)
+    v_fold = _fold_speed(prob, u, psi, gV)
+    amp, fold_period = _fold_cycle(prob, u, phi, p, valid)
     has_fold = j >= 0
     code_h = hopf.result
     code = jnp.where(code_h != RESULT.ok, code_h,
@@ -622,11 +634,6 @@ def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_sc
                                   branch=branch, result=code.astype(jnp.int32))
 
 
-@stored_jit
-def _nonlinear_stored(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
-    return _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan)
-
-
 def nonlinear_critical_mode(model: AbstractVehicleModel, v_min: ArrayLike, v_max: ArrayLike, *, n_steps: int = 256,
                             max_points: int = 80, ds: float = 0.3, ds_max: float = 2.0, n_scan: int = 64,
                             method: str = "auto") -> NonlinearCriticalSpeed:
@@ -638,7 +645,7 @@ def nonlinear_critical_mode(model: AbstractVehicleModel, v_min: ArrayLike, v_max
         >>> res.speed, 1e3 * res.amplitude    # m/s, mm
     """
     lo, hi, method = _checked(model, v_min, v_max, n_steps, max_points, method, "nonlinear_critical_speed")
-    return _nonlinear_stored(model, lo, hi, int(n_steps), int(max_points), float(ds), float(ds_max), method,
+    return _nonlinear(model, lo, hi, int(n_steps), int(max_points), float(ds), float(ds_max), method,
                              int(n_scan))
 
 
@@ -670,5 +677,5 @@ def nonlinear_critical_speed(model: AbstractVehicleModel, v_min: ArrayLike, v_ma
         >>> jax.grad(lambda m: jr.nonlinear_critical_speed(m, 20.0, 250.0))(model)   # d V_nl / d parameters
     """
     lo, hi, method = _checked(model, v_min, v_max, n_steps, max_points, method, "nonlinear_critical_speed")
-    return _nonlinear_stored(model, lo, hi, int(n_steps), int(max_points), float(ds), float(ds_max), method,
+    return _nonlinear(model, lo, hi, int(n_steps), int(max_points), float(ds), float(ds_max), method,
                              int(n_scan)).speed

@@ -121,7 +121,7 @@ class Simulation(eqx.Module):
         for code, amp, fl, y, t in zip(codes, amps, flange, lead, ts):
             text = result_name(code)
             if int(code) in (RESULT.ok, RESULT.nadal) and np.isfinite(amp) and amp >= hunting_threshold:
-                end, rate = _cycle_trend(y, t, _second_half(t))
+                end, rate = _cycle_trend(y, _second_half(t))
                 where = " in flange contact" if fl else ""
                 if rate is None:
                     text += f", hunting: {1e3 * amp:.1f} mm{where} (too few cycles to tell whether it is a limit cycle)"
@@ -142,7 +142,7 @@ def _second_half(t):
     return t >= t[-1] - 0.5 * (t[-1] - t[0])
 
 
-def _cycle_trend(y, t, window):
+def _cycle_trend(y, window):
     """``(amplitude at the end [m], relative change per cycle)`` of the oscillation of the samples ``y`` in
     ``window``: half-cycle amplitudes are the largest excursions from the window's median between two crossings of
     it (the incomplete first and last half-cycles dropped); the change per cycle is the larger of the last two

@@ -12,7 +12,8 @@ static fields, and it provides
   lateral acceleration, traction) for saved points;
 - ``flange_clearance`` [m] (the default derailment limit is 10 mm beyond it);
 - optionally ``lateral_indices`` (the lateral subspace :func:`jaxrail.linearize` returns), ``cyclic_indices``
-  (coordinates the vector field does not depend on, which a limit cycle need not bring back), ``lateral_shifts``
+  (states a limit cycle leaves out of its unknowns: coordinates the rest of the state does not depend on, and
+  states held constant), ``lateral_shifts``
   (a cheaper path to the shifts than ``diagnostics``, used by the derailment event), ``energy``, ``check``
   (concrete validation before a solve), ``is_possible_state`` and ``max_step``.
 
