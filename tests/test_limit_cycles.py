@@ -33,10 +33,10 @@ def batch():
 
     def both(m):
         r = jr.nonlinear_critical_mode(m, LO, HI, **KW)
-        return r, jnp.stack([r.speed, r.amplitude[0]])
+        return jnp.stack([r.speed, r.amplitude[0]]), r
 
-    results, _ = eqx.filter_jit(jax.vmap(both))(models)
-    jac = eqx.filter_jit(jax.vmap(jax.jacrev(lambda m: both(m)[1])))(models)
+    # one program: the results and the derivatives of fold speed and amplitude
+    jac, results = eqx.filter_jit(jax.vmap(jax.jacrev(both, has_aux=True)))(models)
     return models, results, jac
 
 
