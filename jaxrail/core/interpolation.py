@@ -11,15 +11,20 @@ Slopes for :func:`hermite`:
 - :func:`monotone_slopes`: Fritsch–Carlson (PCHIP-type) slopes: the interpolant stays inside the range of the two
   neighbouring table values on every interval (no new extrema), which is what a table with a jump of the contact
   point needs (an overshoot there would create rolling-radius differences that are not in the data).
+- :func:`spline_slopes`: the slopes of the interpolating cubic spline; the interpolant is C2 (continuous second
+  derivative), which the derivatives of a fold of limit cycles need. It rings next to a jump: smooth a table with a
+  jump first (:func:`gaussian_smooth`).
 
 Outside the grid the end values are held (slope 0).
 """
 
 from __future__ import annotations
 
+import jax
 import jax.numpy as jnp
 
-__all__ = ["locate", "hermite", "hermite_uniform", "linear", "centred_slopes", "monotone_slopes"]
+__all__ = ["locate", "hermite", "hermite_uniform", "linear", "centred_slopes", "monotone_slopes", "spline_slopes",
+           "gaussian_smooth"]
 
 
 def _bcast(w, f):
@@ -113,3 +118,50 @@ def monotone_slopes(xp, fp):
     den = jnp.where(same, w1 / jnp.where(same, d0, 1.0) + w2 / jnp.where(same, d1, 1.0), 1.0)
     mid = jnp.where(same, (w1 + w2) / den, 0.0)
     return jnp.concatenate([d[:1], mid, d[-1:]], axis=0)
+
+
+def spline_slopes(xp, fp):
+    """Node slopes of the C2 interpolating cubic spline through ``fp`` (m, ...) on ``xp`` (m,).
+
+    With them :func:`hermite` is the cubic spline: its second derivative is continuous at the nodes (C2). Interior
+    nodes solve the tridiagonal continuity conditions
+    ``h_k d_(k-1) + 2 (h_(k-1) + h_k) d_k + h_(k-1) d_(k+1) = 3 (h_k s_(k-1) + h_(k-1) s_k)``, ``s_k`` the secants;
+    the two end slopes are those of the end parabolas (as in :func:`centred_slopes`), so the spline is exact for
+    quadratics. Needs ``m >= 3``. Next to a jump of the data the spline rings (decaying by about 0.27 per node):
+    smooth such data first with :func:`gaussian_smooth`.
+    """
+    ends = centred_slopes(xp, fp)
+    m = xp.shape[0]
+    if m < 4:
+        return ends
+    h = jnp.diff(xp)
+    s = jnp.diff(fp, axis=0) / _bcast(h, fp[1:])
+    h0, h1 = h[:-1], h[1:]  # h_(k-1), h_k for the interior nodes k = 1..m-2
+    rhs = 3 * (_bcast(h1, s[1:]) * s[:-1] + _bcast(h0, s[1:]) * s[1:])
+    rhs = rhs.at[0].add(-_bcast(h1[:1], rhs[:1])[0] * ends[0])
+    rhs = rhs.at[-1].add(-_bcast(h0[-1:], rhs[:1])[0] * ends[-1])
+    lower = jnp.concatenate([jnp.zeros(1, h.dtype), h1[1:]])
+    upper = jnp.concatenate([h0[:-1], jnp.zeros(1, h.dtype)])
+    diag = 2 * (h0 + h1)
+    shape = rhs.shape
+    mid = jax.lax.linalg.tridiagonal_solve(lower, diag, upper, jnp.reshape(rhs, (m - 2, -1)))
+    return jnp.concatenate([ends[:1], jnp.reshape(mid, shape), ends[-1:]], axis=0)
+
+
+def gaussian_smooth(fp, dx, width):
+    """``fp`` (m, ...) sampled on a uniform grid of spacing ``dx`` convolved with a Gaussian of standard deviation
+    ``width`` (same unit as ``dx``), the end values held beyond the grid.
+
+    A jump of height ``J`` becomes an error function ``J Φ((x - x_j) / width)``, a kink a parabola-rounded corner:
+    the smoothed data differ from the data only within about ``3 width`` of such points, and by at most ``J / 2``
+    there. Discrete weights over ``±4 width`` (normalised to sum 1; exact on linear data away from the ends).
+    ``dx`` and ``width`` are Python floats (they size the kernel); ``width`` should be at least ``2 dx``.
+    """
+    half = max(1, int(-(-4.0 * width // dx)))
+    u = jnp.arange(-half, half + 1, dtype=float) * dx / width
+    w = jnp.exp(-0.5 * u**2)
+    w = w / jnp.sum(w)
+    pad = jnp.concatenate([jnp.repeat(fp[:1], half, axis=0), fp, jnp.repeat(fp[-1:], half, axis=0)], axis=0)
+    flat = jnp.reshape(pad, (pad.shape[0], -1))
+    out = jax.vmap(lambda c: jnp.convolve(c, w, mode="valid"), in_axes=1, out_axes=1)(flat)
+    return jnp.reshape(out, fp.shape)

@@ -4,7 +4,7 @@
 - :class:`CircularGeometry`: the closed-form circular tread on a circular rail head of the linear theory (54,9-13),
   built from a vehicle's ``gamma0, rho0, rho0*, b, r``;
 - :class:`TabulatedGeometry`: a contact table of real profiles (:func:`jaxrail.contact_table`) resampled on a
-  uniform grid, C1 cubic Hermite in ``y`` (:mod:`jaxrail.core.interpolation`).
+  uniform grid, C1 cubic Hermite in ``y``, or C2 after a Gaussian smoothing (:mod:`jaxrail.core.interpolation`).
 """
 
 from __future__ import annotations
@@ -14,11 +14,12 @@ import abc
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax.custom_derivatives import SymbolicZero
 
 from ..core.checks import as_array, require
 from ..core._custom_types import Array
-from ..core.interpolation import hermite_uniform
+from ..core.interpolation import gaussian_smooth, hermite_uniform, spline_slopes
 
 __all__ = ["AbstractWheelsetGeometry", "CircularGeometry", "TabulatedGeometry"]
 
@@ -246,7 +247,7 @@ _contact_solution.defjvp(_contact_solution_jvp, symbolic_zeros=True)
 
 
 class TabulatedGeometry(AbstractWheelsetGeometry):
-    """Geometry from a contact table (:func:`jaxrail.contact_table`) on a uniform grid, C1 cubic Hermite in ``y``.
+    """Geometry from a contact table (:func:`jaxrail.contact_table`) on a uniform grid, cubic Hermite in ``y``.
 
     Values and exact slopes are resampled from the table's own interpolation at construction; evaluation is a
     direct index (no search), cheap inside an ODE right-hand side. Outside ``[y0, y0 + (m-1) dy]`` the end values
@@ -254,9 +255,19 @@ class TabulatedGeometry(AbstractWheelsetGeometry):
     The contact arms are the table's ``contact_u_left - y`` and ``contact_u_right + y`` (horizontal, as
     :class:`AbstractWheelsetGeometry` defines them).
 
+    Smoothness: by default the geometry is C1 (continuous slopes; the second derivative jumps at the nodes), which
+    is what simulations and linear analyses need. The fold of a limit-cycle branch and its derivatives
+    (:func:`jaxrail.nonlinear_critical_speed`) need a C2 right-hand side, and real profiles have contact-point
+    jumps (``delta_r`` jumps by tenths of a millimetre within a tenth of a millimetre of shift). ``smoothing=w``
+    [m] gives that: every tabulated quantity is convolved with a Gaussian of standard deviation ``w``
+    (:func:`jaxrail.core.interpolation.gaussian_smooth`) and interpolated by a C2 cubic spline on a grid of at
+    most ``w / 2`` spacing. The geometry then differs from the table only within about ``3 w`` of a jump or a kink
+    (a jump becomes an error-function ramp of that width); 0.1 mm is a good width for S1002/UIC60.
+
     Example:
         >>> tab = jr.contact_table(jr.profiles.s1002(), rail)      # see experiments/bifurcation.py
         >>> geo = TabulatedGeometry.from_table(tab)
+        >>> smooth = TabulatedGeometry.from_table(tab, smoothing=1e-4)   # C2, for limit-cycle folds
     """
 
     y0: Array
@@ -265,23 +276,39 @@ class TabulatedGeometry(AbstractWheelsetGeometry):
     slopes: Array  # (m, 8)
 
     @classmethod
-    def from_table(cls, table, n: int = 401) -> "TabulatedGeometry":
-        ys = jnp.linspace(table.y[0], table.y[-1], n)
+    def from_table(cls, table, n: int | None = None, smoothing: float | None = None) -> "TabulatedGeometry":
+        """Resample ``table`` on ``n`` uniform shifts (default 401, or the ``smoothing / 2`` spacing if finer).
+
+        ``smoothing`` [m]: ``None`` (C1 Hermite with exact slopes) or the Gaussian width of a C2 table (see the
+        class docstring); it must be positive and at most a tenth of the table's range.
+        """
 
         def f(yy):
             t = table._at(yy)
             return jnp.stack([t.height, t.roll, t.gamma_left, t.gamma_right, t.r_left, t.r_right,
                               t.contact_u_left - yy, t.contact_u_right + yy])
 
-        vals = jax.vmap(f)(ys)
-        slopes = jax.vmap(jax.jacfwd(f))(ys)
-        return cls(y0=ys[0], dy=ys[1] - ys[0], values=vals, slopes=slopes)
+        lo, hi = table.y[0], table.y[-1]
+        if smoothing is None:
+            ys = jnp.linspace(lo, hi, 401 if n is None else n)
+            return cls(y0=ys[0], dy=ys[1] - ys[0], values=jax.vmap(f)(ys), slopes=jax.vmap(jax.jacfwd(f))(ys))
+        span = float(hi - lo)
+        width = float(smoothing)
+        require(width > 0 and width <= 0.1 * span, "TabulatedGeometry.from_table: smoothing must be a Gaussian "
+                f"width [m] in (0, {0.1 * span:.4g}] (a tenth of the table's range), e.g. 1e-4", got=width)
+        m = max(401 if n is None else int(n), int(np.ceil(2 * span / width)) + 1)
+        fine = int(np.ceil(8 * span / (width * (m - 1))))  # the smoothing samples at most width / 8 apart
+        yf = jnp.linspace(lo, hi, (m - 1) * fine + 1)
+        vals = gaussian_smooth(jax.vmap(f)(yf), span / ((m - 1) * fine), width)[::fine]
+        ys = yf[::fine]
+        return cls(y0=ys[0], dy=ys[1] - ys[0], values=vals, slopes=spline_slopes(ys, vals))
 
     @classmethod
-    def from_profiles(cls, wheel, rail, y=None, n: int = 401, **kwargs) -> "TabulatedGeometry":
+    def from_profiles(cls, wheel, rail, y=None, n: int | None = None, smoothing: float | None = None,
+                      **kwargs) -> "TabulatedGeometry":
         from .table import contact_table
 
-        return cls.from_table(contact_table(wheel, rail, y, **kwargs), n=n)
+        return cls.from_table(contact_table(wheel, rail, y, **kwargs), n=n, smoothing=smoothing)
 
     @property
     def y_range(self):
