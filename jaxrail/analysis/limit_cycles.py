@@ -276,8 +276,11 @@ def _hopf(model, mode, periodic):
 
 def _problem(model, hopf, n_steps, periodic):
     ok = hopf.result == RESULT.ok
+    # each state's scale is its magnitude in the Hopf eigenvector (per unit of the leading shift), floored at 1e-3
+    # of the median magnitude: states of other units (damper forces in N, 1e6 per metre) set no floor for the rest
     mag = jnp.sqrt(hopf.re**2 + hopf.im**2)
-    mag = jnp.where(ok & (jnp.max(mag) > 0), jnp.maximum(mag, 1e-3 * jnp.max(mag)), 1.0)
+    typical = jnp.nanmedian(jnp.where(mag > 0, mag, jnp.nan))
+    mag = jnp.where(ok & (jnp.max(mag) > 0), jnp.maximum(mag, 1e-3 * typical), 1.0)
     T0 = jnp.where(ok, 2 * jnp.pi / jnp.where(ok, hopf.omega, 1.0), 1.0)
     V0 = jnp.where(ok, hopf.speed, 1.0)
     scale = jax.lax.stop_gradient(jnp.concatenate([A_REF * mag, jnp.stack([0.01 * T0, 0.01 * V0])]))
@@ -467,8 +470,10 @@ def _fold_index(branch: LimitCycleBranch, tangent_speed):
     idx = jnp.arange(P)
     valid = (idx < branch.n_points) & (idx > 0)
     prev_v = jnp.concatenate([branch.speed[:1], branch.speed[:-1]])
-    prev_stable = jnp.concatenate([branch.stable[:1], branch.stable[:-1]])
-    turn_up = valid & branch.fold & (tangent_speed > 0) & (branch.stable | prev_stable)
+    # stable after the turn: at the point past the fold and at the next one (where the branch has one), so that a
+    # multiplier passing +1 at the fold does not count as stability when another one stays outside the circle
+    next_stable = jnp.concatenate([branch.stable[1:], jnp.ones(1, bool)]) | (idx + 1 >= branch.n_points)
+    turn_up = valid & branch.fold & (tangent_speed > 0) & branch.stable & next_stable
     cand = jnp.where(turn_up, jnp.minimum(prev_v, branch.speed), jnp.inf)
     j = jnp.argmin(cand)
     supercritical = (branch.n_points > 0) & branch.stable[0] & (branch.speed[0] >= branch.hopf_speed)
