@@ -483,19 +483,57 @@ def _fold_index(branch: LimitCycleBranch, tangent_speed):
 _FOLD_ITER = 12  #: regula falsi steps on dV/ds along the branch
 
 
+def _section(prob: _Problem):
+    """The row of the fold's section, the leading wheelset's shift ``y_1 = 0`` (its derivative at the centred state,
+    in scaled unknowns; zeros for ``T`` and ``V``), and a point on it (the centred state)."""
+    m = prob.m
+    args = prob.model.solver_args(jnp.ones(()))
+    x0 = jax.lax.stop_gradient(prob.base)
+    shift = lambda xp: prob.model.lateral_shifts(jnp.zeros(()), prob.full(xp), args)[0]  # noqa: E731
+    q = jax.lax.stop_gradient(jax.grad(shift)(x0[jnp.asarray(prob.periodic)])) * prob.scale[:m]
+    return jnp.concatenate([q / jnp.linalg.norm(q), jnp.zeros(2)]), prob.start()
+
+
+def _onto_section(prob: _Problem, u):
+    """The cycle through the scaled unknowns ``u`` restarted where its leading wheelset's shift crosses zero upward
+    (linear interpolation between the fixed steps; the corrector then puts it on the section exactly)."""
+    m = prob.m
+    z = u * prob.scale
+    _, ys = prob.flow(z[:m], z[m], z[m + 1], trajectory=True)
+    args = prob.model.solver_args(z[m + 1])
+    y1 = jax.vmap(lambda y: prob.model.lateral_shifts(jnp.zeros(()), y, args)[0])(ys)
+    y1n = jnp.roll(y1, -1)
+    k = jnp.argmax((y1 <= 0) & (y1n > 0))
+    w = y1[k] / jnp.where(y1n[k] != y1[k], y1[k] - y1n[k], 1.0)
+    per = jnp.asarray(prob.periodic)
+    x = (1 - w) * ys[k][per] + w * jnp.roll(ys, -1, axis=0)[k][per]
+    return u.at[:m].set(x / prob.scale[:m])
+
+
 def _fold_on_branch(prob: _Problem, inner, j):
     """The fold between branch points ``j - 1`` and ``j``: the zero of the tangent's speed component ``dV/ds`` along
     the branch, by regula falsi (Illinois) on the pseudo-arclength from point ``j - 1``; the scaled unknowns,
-    whether they converged, the periodicity Jacobian and the phase row there."""
+    whether they converged, the periodicity Jacobian and the phase row there.
+
+    The phase condition here is the section ``y_1 = 0`` (the leading wheelset crossing the centre line upward), not
+    the continuation's section through the previous cycle: it does not depend on where the branch's points fell,
+    so that the fold found is a function of the model's parameters alone, as its derivatives assume (the fixed steps
+    make the fold speed depend slightly on the section, by about 1e-8 of it)."""
     m = prob.m
     a = jnp.maximum(j - 1, 0)
     ua, ta = inner["u"][a], inner["t"][a]
     ub = inner["u"][jnp.maximum(j, 0)]
     ok = (j > 0) & jnp.all(jnp.isfinite(ua)) & jnp.all(jnp.isfinite(ub))
     ua = jnp.where(ok, ua, jnp.ones(m + 2))  # a placeholder where there is no fold (its result is not used)
+    ub = jnp.where(ok, ub, jnp.ones(m + 2))
     ta = jnp.where(ok, ta, jnp.zeros(m + 2).at[0].set(1.0))
+    pa, u_sec = _section(prob)
+    ua = _onto_section(prob, ua)
+    ua = ua - (pa @ (ua - u_sec)) * pa  # exactly on the section (a small step off the cycle)
+    ub = _onto_section(prob, ub)
     Ja = jax.jacfwd(prob.periodicity)(ua)
-    pa = _phase(prob, ua)
+    tn = _tangent(Ja, pa, ta)
+    ta = jnp.where(tn[m + 1] * ta[m + 1] < 0, -tn, tn)  # the same direction in speed as the branch's tangent
     s_b = jnp.where(ok, ta @ (ub - ua), 1.0)
 
     def body(i, c):
@@ -504,8 +542,8 @@ def _fold_on_branch(prob: _Problem, inner, j):
         rf = s1 - h1 * (s1 - s0) / jnp.where(h1 != h0, h1 - h0, 1.0)
         s = jnp.where(i == 0, s1, jnp.clip(jnp.where(h1 != h0, rf, 0.5 * (s0 + s1)), jnp.minimum(s0, s1),
                                            jnp.maximum(s0, s1)))
-        un, cv, _, Jn, _, tn = _corrected(prob, ua, ta, Ja, pa, s)
-        h = tn[m + 1]
+        un, cv, _, Jn, _, _ = _corrected(prob, ua, ta, Ja, pa, s)
+        h = _tangent(Jn, pa, ta)[m + 1]  # the tangent of the curve on the section
         first = i == 0
         same = jnp.sign(h) == jnp.sign(h1)
         # Illinois: halve the value kept at the end that stays, so that both ends move
