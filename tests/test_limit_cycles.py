@@ -6,8 +6,11 @@ Independent references:
   derivatives in closed form. Tolerances: the shooting map's fixed Tsit5 step (128 steps per period) is accurate to
   about 1e-9 relative on these circles, so 1e-6 relative on values and 1e-5 on derivatives (the issue's figures)
   leave three orders of margin;
-- central differences of the fold speed of the report's two-axle wagon on circular profiles, to 1e-4 relative (the
-  differences' own truncation and the corrector's tolerance, ~1e-7, are far below).
+- central differences of the fold speed of the report's two-axle wagon on circular profiles and on the C2
+  (smoothed) S1002/UIC60 table, to 1e-4 relative (the differences' own truncation and the corrector's tolerance,
+  ~1e-7, are far below; measured 1e-6 and below);
+- on S1002/UIC60, the grid of long ensemble runs of ``experiments/bifurcation.py`` (kept in ``docs/results/``):
+  the fold lies in the grid interval where the large offset first ends on a cycle.
 """
 
 import equinox as eqx
@@ -108,6 +111,42 @@ def test_limit_cycles_is_the_branch_of_the_nonlinear_critical_speed(batch):
     assert "1 fold(s)" in repr(br) and "LimitCycleBranch(" in repr(br)
 
 
+def test_a_branch_followed_down_from_a_stable_cycle_finds_the_same_fold():
+    """Started from a cycle of the Bautin model's stable branch at 90 m/s (given 5 % too large, so that the Newton
+    start has work to do) and followed down: the fold speed, its amplitude and their derivatives are the closed
+    forms, as from the Hopf point (same tolerances)."""
+    model = CASES["subcritical"]
+    r90 = float(model.cycle_amplitudes(90.0)[1])  # the outer, stable cycle
+    cycle = (jnp.asarray([1.05 * r90, 0.0]), 2 * np.pi / float(model.omega) * 1.01)
+
+    def both(m):
+        r = jr.nonlinear_critical_mode(m, LO, 90.0, cycle=cycle, **KW)
+        return jnp.stack([r.speed, r.amplitude[0]]), r
+
+    jac, res = eqx.filter_jit(jax.jacrev(both, has_aux=True))(model)
+    assert int(res.result) == jr.RESULT.ok and bool(res.fold) and bool(res.branch.stable[0])
+    assert abs(float(res.branch.speed[0]) - 90.0) < 1e-9 and np.isnan(float(res.branch.hopf_speed))
+    assert abs(float(res.branch.amplitude[0, 0]) / r90 - 1) < 1e-6  # the given cycle, made periodic
+    assert abs(float(res.speed) / float(model.fold_speed()) - 1) < 1e-6
+    assert abs(float(res.amplitude[0]) / float(model.fold_amplitude()) - 1) < 1e-6
+    for k, q in enumerate((lambda m: m.fold_speed(), lambda m: m.fold_amplitude())):
+        ref, value = jax.grad(q)(model), abs(float(q(model)))
+        for name in ("hopf_speed", "rate", "cubic", "quintic"):
+            p = abs(float(getattr(model, name)))
+            got, want = float(getattr(jac, name)[k]) * p / value, float(getattr(ref, name)) * p / value
+            assert abs(got - want) <= max(1e-5 * abs(want), 1e-9), (k, name, got, want)
+
+
+@pytest.mark.parametrize("cycle, words", [
+    ((jnp.zeros(3), 0.5), "must have the model's 2 states"),
+    ((jnp.zeros(2), -0.5), "period must be > 0"),
+    (jnp.zeros(2), "cycle must be a pair"),
+])
+def test_a_bad_cycle_is_refused_saying_what_to_give(cycle, words):
+    with pytest.raises(ValueError, match=words):
+        jr.limit_cycles(CASES["subcritical"], 90.0, LO, cycle=cycle)
+
+
 def test_two_axle_wagon_fold_and_its_gradient_against_central_differences():
     """The README's call (the same stored program): a subcritical Hopf point, the fold below ``V_c``, stable cycles
     after it; the fold speed's gradient against central differences (relative step 1e-4)."""
@@ -128,6 +167,38 @@ def test_two_axle_wagon_fold_and_its_gradient_against_central_differences():
         x = getattr(model.vehicle, name)
         h = 1e-4 * x
         f = lambda d: float(vg(eqx.tree_at(lambda m: getattr(m.vehicle, name), model, x + d))[0])  # noqa: E731
+        fd = (f(h) - f(-h)) / 2
+        assert abs(float(jnp.sum(getattr(g.vehicle, name) * h)) / fd - 1) < 1e-4, name
+
+
+def test_s1002_wagon_fold_on_the_smoothed_table_and_its_gradient_against_central_differences():
+    """The wagon on S1002/UIC60 1:40 (C2 table, 0.1 mm smoothing; ``experiments/limit_cycles.py``): the branch
+    leaves the Hopf point weakly supercritical, folds back at 0.04 mm (the contact jump at 0.25 mm raises the
+    conicity), and turns stable again at its lowest fold near 151.4 m/s, inside the ensemble grid's (150.7, 153.5];
+    the gradient with respect to the spring and damper rates against central differences (one compiled program
+    for all evaluations)."""
+    rail = jr.profiles.uic60()
+    veh = jr.vehicle_with_profiles(jr.examples.two_axle(), jr.profiles.s1002(), rail)
+    table = jr.contact_table(jr.profiles.s1002(), rail, y=jnp.linspace(-0.012, 0.012, 241))
+    model = jr.FirstOrderModel(veh, geometry=jr.TabulatedGeometry.from_table(table, smoothing=1e-4),
+                               flange_clearance=0.011)
+
+    def speed_and_mode(m):
+        r = jr.nonlinear_critical_mode(m, 60.0, 250.0, max_points=100, ds=0.02)
+        return r.speed, r
+
+    vg = eqx.filter_jit(jax.value_and_grad(speed_and_mode, has_aux=True))
+    (v, res), g = vg(model)
+    assert int(res.result) == jr.RESULT.ok and bool(res.fold)
+    assert 150.7 < float(v) <= 153.5 and float(v) < float(res.linear_speed)
+    assert 0.3e-3 < float(res.amplitude[0]) < 2e-3  # past the jump, on the tread
+    br = res.branch
+    n = int(br.n_points)
+    assert int(np.sum(np.asarray(br.fold[:n]))) >= 2  # the fold up near the Hopf point, then the one that matters
+    for name in ("spring_rate", "damper_rate"):
+        x = getattr(model.vehicle, name)
+        h = 1e-4 * x
+        f = lambda d: float(vg(eqx.tree_at(lambda m: getattr(m.vehicle, name), model, x + d))[0][0])  # noqa: E731
         fd = (f(h) - f(-h)) / 2
         assert abs(float(jnp.sum(getattr(g.vehicle, name) * h)) / fd - 1) < 1e-4, name
 

@@ -48,6 +48,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..core._custom_types import Array, ArrayLike
+from ..core.checks import require
 from ..core.results import RESULT
 from ..core.runtime import stored_jit
 from ..models.base import START_MARGIN, AbstractVehicleModel
@@ -316,42 +317,95 @@ def _corrected(prob, u, t, Jg, p, ds):
     return un, conv & jnp.all(jnp.isfinite(tn)) & jnp.all(jnp.isfinite(Jn)), iters, Jn, pn, tn
 
 
-def _continue(prob: _Problem, hopf: _Hopf, v_lo, v_hi, max_points, ds0, ds_max):
-    """Pseudo-arclength continuation from the Hopf point: the branch's arrays, scaled unknowns and tangents."""
+class _Start(eqx.Module):
+    """Where a branch starts: scaled unknowns, unit tangent, periodicity Jacobian, phase row, whether the start is a
+    cycle to record as the first point (not the Hopf point), its result code, and the amplitude ratio below which
+    the branch counts as returned to the centred state."""
+
+    u: Array
+    t: Array
+    J: Array
+    p: Array
+    ok: Array
+    code: Array
+    record: bool = eqx.field(static=True)
+    returned_ratio: float = eqx.field(static=True)
+
+
+def _hopf_start(prob: _Problem, hopf: _Hopf, ds0):
+    """The first step leaves the Hopf point along the real part of the critical eigenvector; the phase direction
+    is its imaginary part."""
     m = prob.m
-    nw = prob.model.n_wheelsets
     ok0 = hopf.result == RESULT.ok
-    scale = prob.scale
     u_h = prob.start()
-    re = hopf.re * A_REF / scale[:m]
-    im = hopf.im * A_REF / scale[:m]
+    re = hopf.re * A_REF / prob.scale[:m]
+    im = hopf.im * A_REF / prob.scale[:m]
     t_h = jnp.concatenate([re / jnp.linalg.norm(re), jnp.zeros(2)])
     p_h = jnp.concatenate([im / jnp.maximum(jnp.linalg.norm(im), 1e-300), jnp.zeros(2)])
     # at the Hopf point itself the centred state is a cycle of every period and speed (zero columns for T and V):
     # the first corrector's matrix is the Jacobian at the first predictor instead
     J_h = jax.jacfwd(prob.periodicity)(u_h + ds0 * t_h)
+    code0 = jnp.where(ok0, RESULT.incomplete, hopf.result)
+    return _Start(u=u_h, t=t_h, J=J_h, p=p_h, ok=ok0, code=code0, record=False, returned_ratio=0.5)
+
+
+_START_ITER = 10  #: Newton steps that make a given cycle periodic at its speed
+
+
+def _cycle_start(prob: _Problem, state, direction):
+    """A given cycle through ``state`` (full), its period and speed being the scale's references (100 units each):
+    Newton at that speed on periodicity and the phase through the given state, then the tangent towards
+    ``direction`` (+1 up in speed, -1 down)."""
+    m = prob.m
+    u0 = jnp.concatenate([state[jnp.asarray(prob.periodic)] / prob.scale[:m], jnp.full(2, 100.0)])
+    p0 = _phase(prob, u0)
+    eV = jnp.zeros(m + 2).at[m + 1].set(1.0)
+
+    def body(i, c):
+        u, _, _ = c
+        Jg = jax.jacfwd(prob.periodicity)(u)
+        r = jnp.concatenate([prob.periodicity(u), jnp.stack([p0 @ (u - u0), eV @ (u - u0)])])
+        du = -jnp.linalg.solve(jnp.concatenate([Jg, p0[None], eV[None]]), r)
+        return u + du, jnp.max(jnp.abs(du)), Jg
+
+    u, size, _ = jax.lax.fori_loop(0, _START_ITER, body, (u0, jnp.full((), jnp.inf), jnp.eye(m, m + 2)))
+    J = jax.jacfwd(prob.periodicity)(u)
+    t = _tangent(J, p0, direction * eV)
+    ok = (size < 1e3 * _CORRECTOR_TOL) & jnp.all(jnp.isfinite(u)) & jnp.all(jnp.isfinite(t))
+    return _Start(u=u, t=t, J=J, p=p0, ok=ok, code=jnp.where(ok, RESULT.incomplete, RESULT.failed), record=True,
+                  returned_ratio=0.02)
+
+
+def _continue(prob: _Problem, start: _Start, v_lo, v_hi, max_points, ds0, ds_max):
+    """Pseudo-arclength continuation from ``start``: the branch's arrays, scaled unknowns and tangents."""
+    m = prob.m
+    nw = prob.model.n_wheelsets
+    scale = prob.scale
     clearance = jnp.max(prob.model.flange_clearance)
     derail = clearance + START_MARGIN
     nan = jnp.nan
 
-    def step(c):
-        (k, u, t, Jg, p, ds, fails, done, code, first_amp, out) = c
-        un, conv, iters, Jn, pn, tn = _corrected(prob, u, t, Jg, p, ds)
+    def record(out, k, un, conv, Jn, tn, t):
+        """The branch's arrays with the cycle ``un`` (if ``conv``) as point ``k``; and its amplitudes and speed."""
         amp = jnp.where(conv, prob.amplitude(un), nan)
         mu = _multipliers(Jn, m, scale)
         z = un * scale
-        speed = z[m + 1]
         fold = (k > 0) & (jnp.sign(tn[m + 1]) != jnp.sign(t[m + 1])) & (t[m + 1] != 0)
         det_plus = jnp.real(jnp.prod(mu + 1.0))
         pd = (k > 0) & (jnp.sign(det_plus) != jnp.sign(out["det_plus"][jnp.maximum(k - 1, 0)]))
-        new = dict(speed=speed, period=z[m], amplitude=amp, state=prob.full(z[:m]), multipliers=mu,
+        new = dict(speed=z[m + 1], period=z[m], amplitude=amp, state=prob.full(z[:m]), multipliers=mu,
                    stable=_is_stable(mu), fold=fold, period_doubling=pd, flange_contact=jnp.max(amp) > clearance,
                    det_plus=det_plus, u=un, t=tn)
-        out = {key: jnp.where(conv, out[key].at[k].set(new[key]), out[key]) for key in out}
+        return {key: jnp.where(conv, out[key].at[k].set(new[key]), out[key]) for key in out}, amp, z[m + 1]
+
+    def step(c):
+        (k, u, t, Jg, p, ds, fails, done, code, first_amp, out) = c
+        un, conv, iters, Jn, pn, tn = _corrected(prob, u, t, Jg, p, ds)
+        out, amp, speed = record(out, k, un, conv, Jn, tn, t)
         lead = amp[0]
         fa = jnp.where(conv & (k == 0), lead, first_amp)
         left = (speed < v_lo) | (speed > v_hi)
-        returned = (k > 1) & (lead < 0.5 * fa)
+        returned = (k > 1) & (lead < start.returned_ratio * fa)
         derailed = jnp.max(amp) > derail
         grow = jnp.where(iters <= 5, 1.5, jnp.where(iters <= 8, 1.0, 0.6))
         fails = jnp.where(conv, 0, fails + 1)
@@ -372,9 +426,12 @@ def _continue(prob: _Problem, hopf: _Hopf, v_lo, v_hi, max_points, ds0, ds_max):
                stable=jnp.zeros(P, bool), fold=jnp.zeros(P, bool), period_doubling=jnp.zeros(P, bool),
                flange_contact=jnp.zeros(P, bool), det_plus=jnp.full(P, nan), u=jnp.full((P, m + 2), nan),
                t=jnp.full((P, m + 2), nan))
-    code0 = jnp.where(ok0, RESULT.incomplete, hopf.result)
-    init = (jnp.zeros((), int), u_h, t_h, J_h, p_h, jnp.asarray(ds0, float), jnp.zeros((), int), ~ok0, code0,
-            jnp.zeros(()), out)
+    k0, first_amp = jnp.zeros((), int), jnp.zeros(())
+    if start.record:  # the given cycle is the branch's first point
+        out, amp, _ = record(out, 0, start.u, start.ok, start.J, start.t, start.t)
+        k0, first_amp = jnp.where(start.ok, 1, 0), jnp.where(start.ok, amp[0], 0.0)
+    init = (k0, start.u, start.t, start.J, start.p, jnp.asarray(ds0, float), jnp.zeros((), int), ~start.ok,
+            start.code, first_amp, out)
     k, *_, code, _, out = jax.lax.while_loop(lambda c: ~c[7], step, init)
     return k, code, out
 
@@ -390,23 +447,73 @@ def _linear_mode(model, v_lo, v_hi, n_scan, method):
     return _critical_mode(model, v_lo, v_hi, n_scan, 24, method)
 
 
-def _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, mode):
-    """The branch from the Hopf point of the linear critical ``mode``, its Hopf point, the shooting problem and the
-    internal arrays (scaled unknowns, tangents)."""
+def _cycle_problem(model, state, period, speed, n_steps, periodic):
+    """The shooting problem of a branch started from a given cycle: each state scaled by its half peak-to-peak
+    over one period of the given state (per unit of the leading shift, floored as in :func:`_problem`)."""
+    per = jnp.asarray(periodic)
+    unit = _Problem(model=model, base=model.centred_state(), scale=jnp.ones(len(periodic) + 2), n_steps=n_steps,
+                    periodic=periodic)
+    _, ys = unit.flow(state[per], period, speed, trajectory=True)
+    half = 0.5 * (jnp.max(ys[:, per], axis=0) - jnp.min(ys[:, per], axis=0))
+    args = model.solver_args(speed)
+    lead = jax.vmap(lambda y: model.lateral_shifts(jnp.zeros(()), y, args)[0])(ys)
+    mag = half / jnp.maximum(0.5 * (jnp.max(lead) - jnp.min(lead)), 1e-12)
+    typical = jnp.nanmedian(jnp.where(mag > 0, mag, jnp.nan))
+    mag = jnp.maximum(mag, 1e-3 * typical)
+    scale = jax.lax.stop_gradient(jnp.concatenate([A_REF * mag, jnp.stack([0.01 * period, 0.01 * speed])]))
+    return _Problem(model=model, base=model.centred_state(), scale=scale, n_steps=n_steps, periodic=periodic)
+
+
+def _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, mode, cycle=None):
+    """The branch from the Hopf point of the linear critical ``mode`` (or from ``cycle``: state, period, speed and
+    direction), its Hopf point, the shooting problem and the internal arrays (scaled unknowns, tangents)."""
     periodic = _periodic_indices(model)
     hopf = _hopf(model, mode, periodic)
-    prob = _problem(model, hopf, n_steps, periodic)
-    k, code, out = _continue(prob, hopf, v_lo, v_hi, max_points, ds0, ds_max)
+    if cycle is None:
+        prob = _problem(model, hopf, n_steps, periodic)
+        start = _hopf_start(prob, hopf, ds0)
+        hopf_speed, hopf_frequency = hopf.speed, hopf.omega / (2 * jnp.pi)
+    else:
+        state, period, speed, direction = (jax.lax.stop_gradient(c) for c in cycle)
+        prob = _cycle_problem(model, state, period, speed, n_steps, periodic)
+        start = _cycle_start(prob, state, direction)
+        hopf_speed = hopf_frequency = jnp.full((), jnp.nan)
+    k, code, out = _continue(prob, start, v_lo, v_hi, max_points, ds0, ds_max)
     inner = {key: out.pop(key) for key in ("det_plus", "u", "t")}
-    branch = LimitCycleBranch(n_points=k, hopf_speed=hopf.speed, hopf_frequency=hopf.omega / (2 * jnp.pi),
+    branch = LimitCycleBranch(n_points=k, hopf_speed=hopf_speed, hopf_frequency=hopf_frequency,
                               result=code.astype(jnp.int32), **out)
     return branch, hopf, prob, inner
 
 
+def _no_mode(model):
+    """A placeholder for the linear mode where a branch starts from a given cycle (no Hopf point is needed)."""
+    n = len(model.lateral_indices)
+    return (jnp.full((), jnp.nan), jnp.zeros((), complex), jnp.zeros(n, complex), jnp.zeros(n, complex),
+            jnp.asarray(RESULT.ok, jnp.int32))
+
+
 @stored_jit
-def _limit_cycles(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
-    mode = _linear_mode(model, v_lo, v_hi, n_scan, method)
-    return _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, mode)[0]
+def _limit_cycles(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan, cycle=None):
+    mode = _linear_mode(model, v_lo, v_hi, n_scan, method) if cycle is None else _no_mode(model)
+    return _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, mode, cycle)[0]
+
+
+def _checked_cycle(model, cycle, v_start, v_stop, name):
+    """The given cycle as (state, period, speed, direction): a full state of the model and a period > 0 [s]."""
+    if cycle is None:
+        return None
+    if not isinstance(cycle, (tuple, list)) or len(cycle) != 2:
+        raise ValueError(f"{name}: cycle must be a pair (state, period): a state of the model on the cycle at "
+                         "v_start and the cycle's period [s]")
+    state, period = cycle
+    state, period = jnp.asarray(state, float), jnp.asarray(period, float)
+    if state.shape != (model.n_state,):
+        raise ValueError(f"{name}: the cycle's state must have the model's {model.n_state} states "
+                         f"({', '.join(model.state_names)}), got shape {state.shape}")
+    require(period > 0, f"{name}: the cycle's period must be > 0 [s]", got=period)
+    require(jnp.all(jnp.isfinite(state)), f"{name}: the cycle's state must be finite")
+    v0, v1 = jnp.asarray(v_start, float), jnp.asarray(v_stop, float)
+    return state, period, v0, jnp.sign(v1 - v0)
 
 
 def _checked(model, v_start, v_stop, n_steps, max_points, method, name):
@@ -420,7 +527,7 @@ def _checked(model, v_start, v_stop, n_steps, max_points, method, name):
 
 def limit_cycles(model: AbstractVehicleModel, v_start: ArrayLike, v_stop: ArrayLike, *, n_steps: int = 256,
                  max_points: int = 80, ds: float = 0.3, ds_max: float = 2.0, n_scan: int = 64,
-                 method: str = "auto") -> LimitCycleBranch:
+                 method: str = "auto", cycle=None) -> LimitCycleBranch:
     """The branch of limit cycles born at the first Hopf point of ``[v_start, v_stop]`` [m/s], by continuation.
 
     The Hopf point is the linear critical speed (:func:`jaxrail.linear_critical_mode`, with ``n_scan`` and
@@ -431,6 +538,12 @@ def limit_cycles(model: AbstractVehicleModel, v_start: ArrayLike, v_stop: ArrayL
     equations). Works for any model of the contract on a perfect track (time-independent vector field). Pure:
     ``jit``/``vmap`` compatible (fixed-size output).
 
+    ``cycle=(state, period)``: start instead from a cycle through ``state`` (a full state of the model, e.g. the
+    end of a :func:`jaxrail.simulate` run that settled on hunting) of about ``period`` [s] at the speed
+    ``v_start``, and follow its branch towards ``v_stop`` (either side of ``v_start``): the branches that are not
+    connected to the Hopf point. The cycle is first made periodic at ``v_start`` (Newton); it is the branch's first
+    point, and ``hopf_speed``/``hopf_frequency`` are NaN.
+
     Returns a :class:`LimitCycleBranch` (speeds [m/s], periods [s], amplitudes [m], Floquet multipliers,
     stability, folds, period doublings, result code).
 
@@ -438,9 +551,15 @@ def limit_cycles(model: AbstractVehicleModel, v_start: ArrayLike, v_stop: ArrayL
         >>> branch = jr.limit_cycles(jr.FirstOrderModel(jr.examples.two_axle()), 20.0, 250.0)
         >>> branch.speed[:branch.n_points], 1e3 * branch.amplitude[:branch.n_points, 0]   # m/s, mm
     """
-    lo, hi, method = _checked(model, v_start, v_stop, n_steps, max_points, method, "limit_cycles")
+    if cycle is None:
+        lo, hi, method = _checked(model, v_start, v_stop, n_steps, max_points, method, "limit_cycles")
+    else:
+        v0, v1 = jnp.asarray(v_start, float), jnp.asarray(v_stop, float)
+        lo, hi, method = _checked(model, jnp.minimum(v0, v1), jnp.maximum(v0, v1), n_steps, max_points, method,
+                                  "limit_cycles")
+    start = _checked_cycle(model, cycle, v_start, v_stop, "limit_cycles")
     return _limit_cycles(model, lo, hi, int(n_steps), int(max_points), float(ds), float(ds_max), method,
-                         int(n_scan))
+                         int(n_scan), start)
 
 
 class NonlinearCriticalSpeed(eqx.Module):
@@ -470,10 +589,14 @@ def _fold_index(branch: LimitCycleBranch, tangent_speed):
     idx = jnp.arange(P)
     valid = (idx < branch.n_points) & (idx > 0)
     prev_v = jnp.concatenate([branch.speed[:1], branch.speed[:-1]])
-    # stable after the turn: at the point past the fold and at the next one (where the branch has one), so that a
-    # multiplier passing +1 at the fold does not count as stability when another one stays outside the circle
+    # stable on one side of the turn, at the two points there: past the fold (a branch from the Hopf point turning
+    # up onto its stable part) or before it (a branch followed down from a stable cycle); a multiplier passing +1
+    # at the fold then does not count as stability where another one stays outside the unit circle
     next_stable = jnp.concatenate([branch.stable[1:], jnp.ones(1, bool)]) | (idx + 1 >= branch.n_points)
-    turn_up = valid & branch.fold & (tangent_speed > 0) & branch.stable & next_stable
+    prev_stable = jnp.concatenate([branch.stable[:1], branch.stable[:-1]])
+    prev2_stable = jnp.concatenate([branch.stable[:2], branch.stable[:-2]]) | (idx < 2)
+    turn_up = (valid & branch.fold & (tangent_speed > 0)
+               & ((branch.stable & next_stable) | (prev_stable & prev2_stable)))
     cand = jnp.where(turn_up, jnp.minimum(prev_v, branch.speed), jnp.inf)
     j = jnp.argmin(cand)
     supercritical = (branch.n_points > 0) & branch.stable[0] & (branch.speed[0] >= branch.hopf_speed)
@@ -639,12 +762,12 @@ def _fold_cycle(prob: _Problem, u, phi, p, valid):
 
 
 @stored_jit
-def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan):
+def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_scan, cycle=None):
     dyn, static = eqx.partition(model, eqx.is_array)
     frozen = eqx.combine(jax.lax.stop_gradient(dyn), static)
     mode = _linear_mode(model, v_lo, v_hi, n_scan, method)  # the Hopf point, with its implicit derivatives
     vc = mode[0]
-    branch, hopf, prob_sg, inner = _branch(frozen, v_lo, v_hi, n_steps, max_points, ds0, ds_max, mode)
+    branch, hopf, prob_sg, inner = _branch(frozen, v_lo, v_hi, n_steps, max_points, ds0, ds_max, mode, cycle)
     m = prob_sg.m
     j, supercritical = _fold_index(branch, inner["t"][:, m + 1])
     u, fold_ok, Jg, p = _fold_on_branch(prob_sg, inner, j)
@@ -660,15 +783,21 @@ def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_sc
     v_fold = _fold_speed(prob, u, psi, gV)
     amp, fold_period = _fold_cycle(prob, u, phi, p, valid)
     has_fold = j >= 0
-    code_h = hopf.result
-    code = jnp.where(code_h != RESULT.ok, code_h,
-                     jnp.where(has_fold, jnp.where(fold_ok, RESULT.ok, RESULT.failed),
-                               jnp.where(supercritical, RESULT.ok,
-                                         jnp.where(branch.result == RESULT.failed, RESULT.failed,
-                                                   RESULT.unresolved))))
-    speed = jnp.where(has_fold, v_fold, vc)
-    speed = jnp.where(code_h == RESULT.stable, jnp.inf, jnp.where(code_h == RESULT.unstable_at_low_speed, 0.0,
-                                                                  jnp.where(code == RESULT.ok, speed, jnp.nan)))
+    if cycle is None:
+        code_h = hopf.result
+        code = jnp.where(code_h != RESULT.ok, code_h,
+                         jnp.where(has_fold, jnp.where(fold_ok, RESULT.ok, RESULT.failed),
+                                   jnp.where(supercritical, RESULT.ok,
+                                             jnp.where(branch.result == RESULT.failed, RESULT.failed,
+                                                       RESULT.unresolved))))
+        speed = jnp.where(has_fold, v_fold, vc)
+        speed = jnp.where(code_h == RESULT.stable, jnp.inf,
+                          jnp.where(code_h == RESULT.unstable_at_low_speed, 0.0,
+                                    jnp.where(code == RESULT.ok, speed, jnp.nan)))
+    else:  # a branch through a given cycle: only a fold gives the speed
+        code = jnp.where(has_fold, jnp.where(fold_ok, RESULT.ok, RESULT.failed),
+                         jnp.where(branch.result == RESULT.failed, RESULT.failed, RESULT.unresolved))
+        speed = jnp.where(code == RESULT.ok, v_fold, jnp.nan)
     at_fold = has_fold & fold_ok
     at_hopf = (code == RESULT.ok) & ~has_fold
     amplitude = jnp.where(at_fold, amp, jnp.where(at_hopf, 0.0, jnp.nan))
@@ -679,7 +808,7 @@ def _nonlinear(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, method, n_sc
 
 def nonlinear_critical_mode(model: AbstractVehicleModel, v_min: ArrayLike, v_max: ArrayLike, *, n_steps: int = 256,
                             max_points: int = 80, ds: float = 0.3, ds_max: float = 2.0, n_scan: int = 64,
-                            method: str = "auto") -> NonlinearCriticalSpeed:
+                            method: str = "auto", cycle=None) -> NonlinearCriticalSpeed:
     """The nonlinear critical speed with its fold cycle and branch (:class:`NonlinearCriticalSpeed`); the arguments
     and the definition are those of :func:`nonlinear_critical_speed`.
 
@@ -688,13 +817,14 @@ def nonlinear_critical_mode(model: AbstractVehicleModel, v_min: ArrayLike, v_max
         >>> res.speed, 1e3 * res.amplitude    # m/s, mm
     """
     lo, hi, method = _checked(model, v_min, v_max, n_steps, max_points, method, "nonlinear_critical_speed")
+    start = _checked_cycle(model, cycle, v_max, v_min, "nonlinear_critical_speed")
     return _nonlinear(model, lo, hi, int(n_steps), int(max_points), float(ds), float(ds_max), method,
-                             int(n_scan))
+                      int(n_scan), start)
 
 
 def nonlinear_critical_speed(model: AbstractVehicleModel, v_min: ArrayLike, v_max: ArrayLike, *,
                              n_steps: int = 256, max_points: int = 80, ds: float = 0.3, ds_max: float = 2.0,
-                             n_scan: int = 64, method: str = "auto") -> Array:
+                             n_scan: int = 64, method: str = "auto", cycle=None) -> Array:
     """Nonlinear critical speed [m/s]: the lowest speed in ``[v_min, v_max]`` at which a stable limit cycle exists
     on the branch born at the first Hopf point of the interval.
 
@@ -711,6 +841,11 @@ def nonlinear_critical_speed(model: AbstractVehicleModel, v_min: ArrayLike, v_ma
     branches not connected to the first Hopf point are out of its scope (use :func:`jaxrail.bifurcation_diagram`).
     The arguments are those of :func:`limit_cycles`. ``jit``/``vmap``/``grad`` compatible.
 
+    ``cycle=(state, period)``: a stable cycle at ``v_max`` (e.g. the end state of a simulation there and its
+    period) whose branch is followed down in speed instead: the speed is then the lowest fold of that branch at
+    which it is stable on one side (``nan``, ``unresolved``, without one). This reaches hunting cycles that are
+    not connected to the first Hopf point.
+
     Validity: a perfect track; the fold's derivatives need a right-hand side twice differentiable along the fold
     cycle (see ``docs/limit_cycles.md`` for flange deadbands and contact tables).
 
@@ -720,5 +855,6 @@ def nonlinear_critical_speed(model: AbstractVehicleModel, v_min: ArrayLike, v_ma
         >>> jax.grad(lambda m: jr.nonlinear_critical_speed(m, 20.0, 250.0))(model)   # d V_nl / d parameters
     """
     lo, hi, method = _checked(model, v_min, v_max, n_steps, max_points, method, "nonlinear_critical_speed")
+    start = _checked_cycle(model, cycle, v_max, v_min, "nonlinear_critical_speed")
     return _nonlinear(model, lo, hi, int(n_steps), int(max_points), float(ds), float(ds_max), method,
-                             int(n_scan)).speed
+                      int(n_scan), start).speed
