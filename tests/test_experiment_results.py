@@ -7,7 +7,9 @@ scripts write their tables to ``--out``; the files of the default runs are kept 
   circular and S1002/UIC60 profiles; the README's section on nonlinear hunting);
 - ``experiments/coach_bifurcation.py``: ``coach_bifurcation.json`` and ``.csv`` (the bogie coach on S1002/UIC60;
   the README's suspension section and ``docs/suspensions.md``);
-- ``experiments/second_order.py``: ``second_order.md`` and ``.csv`` (the README's second-order table).
+- ``experiments/second_order.py``: ``second_order.md`` and ``.csv`` (the README's second-order table);
+- ``experiments/limit_cycles.py``: ``limit_cycles.json`` and ``.csv`` (the wagon's branches by continuation, the
+  README's section on limit cycles and ``docs/limit_cycles.md``).
 
 Each figure of the text is compared with these files at the digits it prints, so that the text cannot drift from
 the runs. ``notebooks/04_suspension_design.ipynb`` (committed with its outputs, the full 64 x 64 map) is the source
@@ -201,3 +203,26 @@ def test_readme_stability_map_range_is_the_notebooks():
     assert m, "the committed notebook prints the full 64 x 64 map's range"
     quoted = f"`V_c` from {m[1]} to {m[2]} m/s over k_px 2–60 MN/m per axle box × c_yd 20–1000 kN s/m"
     _check(README, quoted)
+
+
+def test_readme_continuation_figures_are_the_experiments():
+    """The wagon's fold speeds by continuation, the S1002/UIC60 gradient check and the smoothing widths, as the
+    README and ``docs/limit_cycles.md`` print them; the S1002/UIC60 fold inside the ensemble grid's interval."""
+    lc, wagon = _json("limit_cycles.json"), _json("bifurcation.json")
+    docs = (ROOT / "docs" / "limit_cycles.md").read_text(encoding="utf-8")
+    c, s = lc["circular"], lc["S1002/UIC60"]
+    g, w = s["gradient_check"], s["other_widths"]
+    _check(README, f"leaves the Hopf point at `V_c` = {s['linear_speed']:.2f} m/s")
+    _check(README, f"`V_nl` = {s['nonlinear_speed']:.2f} m/s, a {s['fold_amplitude_mm'][0]:.2f} mm cycle")
+    _check(README, f"to {g['spring_rate']['relative_error']:.1e} (spring rate) and "
+                   f"{g['damper_rate']['relative_error']:.1e} (damper rate)")
+    _check(README, f"at {w['0.00015']['nonlinear_speed']:.2f} m/s for 0.15 mm and "
+                   f"{w['0.0002']['nonlinear_speed']:.2f} m/s for 0.2 mm")
+    _check(docs, f"{s['nonlinear_speed']:.3f} m/s for `w` = 0.1 mm, {w['0.00015']['nonlinear_speed']:.3f} m/s for "
+                 f"0.15 mm and {w['0.0002']['nonlinear_speed']:.3f} m/s for 0.2 mm")
+    _check(README, f"60 cycles in {c['second_call_s']:.1f} s once compiled ({c['first_call_s']:.1f} s")
+    _check(README, f"100 cycles in {s['second_call_s']:.1f} s ({s['first_call_s']:.1f} s)")
+    assert all(v["relative_error"] < 1e-4 for v in g.values())
+    e = wagon["s1002_uic60"]
+    assert e["fold_below"] < s["nonlinear_speed"] <= e["nonlinear_vc"]
+    _check(README, f"lies in the interval ({e['fold_below']:.1f}, {e['nonlinear_vc']:.1f}] m/s")
