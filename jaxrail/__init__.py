@@ -110,6 +110,8 @@ _LAZY = {
     "RampDown": ".analysis.bifurcation",
     "bifurcation_diagram": ".analysis.bifurcation",
     "ramp_down_critical_speed": ".analysis.bifurcation",
+    "EquilibriumBranch": ".analysis.equilibria",
+    "equilibrium_branch": ".analysis.equilibria",
     "LimitCycleBranch": ".analysis.limit_cycles",
     "NonlinearCriticalSpeed": ".analysis.limit_cycles",
     "limit_cycles": ".analysis.limit_cycles",
@@ -120,6 +122,7 @@ _LAZY = {
 if _typing.TYPE_CHECKING:  # for type checkers and editors: the names above, as if imported here
     from .analysis.bifurcation import BifurcationDiagram, RampDown  # noqa: F401
     from .analysis.bifurcation import bifurcation_diagram, ramp_down_critical_speed  # noqa: F401
+    from .analysis.equilibria import EquilibriumBranch, equilibrium_branch  # noqa: F401
     from .analysis.limit_cycles import LimitCycleBranch, NonlinearCriticalSpeed, limit_cycles  # noqa: F401
     from .analysis.limit_cycles import nonlinear_critical_mode, nonlinear_critical_speed  # noqa: F401
     from .analysis.simulation import Simulation, ensemble, simulate, stack_models  # noqa: F401

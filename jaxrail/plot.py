@@ -461,24 +461,30 @@ def bifurcation(diagram, linear_speed: float | None = None, title: str | None = 
 
 def limit_cycles(branch, *, wheelset: int = 0, critical=None, title: str | None = None, ax=None) -> Figure:
     """Limit-cycle amplitude [mm] of one wheelset against speed [m/s] along a branch of :func:`jaxrail.limit_cycles`:
-    stable cycles solid, unstable dashed, folds and period doublings marked, from the Hopf point (amplitude 0);
+    stable cycles solid, unstable dashed, folds and period doublings marked, from the Hopf point (amplitude 0) or
+    from the given cycle of a branch started there (``cycle=``);
     ``critical`` (a :class:`jaxrail.NonlinearCriticalSpeed`) marks its fold cycle, ``V_nl``."""
     fig, (a,) = _figure(ax, width=7, height=4)
     n = int(branch.n_points)
-    V = np.concatenate([[float(branch.hopf_speed)], np.asarray(branch.speed)[:n]])
-    amp = np.concatenate([[0.0], 1e3 * np.asarray(branch.amplitude)[:n, wheelset]])
-    stable = np.concatenate([[False], np.asarray(branch.stable)[:n]])
+    hopf = np.isfinite(float(branch.hopf_speed))  # NaN for a branch started from a given cycle
+    V = np.concatenate([[float(branch.hopf_speed)] if hopf else [], np.asarray(branch.speed)[:n]])
+    amp = np.concatenate([[0.0] if hopf else [], 1e3 * np.asarray(branch.amplitude)[:n, wheelset]])
+    stable = np.concatenate([[False] if hopf else [], np.asarray(branch.stable)[:n]]).astype(bool)
+    first = 1 if hopf else 0
     for flag, style, text in ((True, dict(color="C0", lw=2), "stable cycles"),
                               (False, dict(color="C3", ls="--", lw=1.5), "unstable cycles")):
         # one segment per run of equal stability, each joined to the next point so that the line is continuous
         y = np.where(np.r_[stable[1:] == flag, False] | (stable == flag), amp, np.nan)
         if np.isfinite(y).any():
             a.plot(V, y, label=text, **style)
-    a.plot(V[:1], amp[:1], "ko", ms=5, label=f"Hopf point {V[0]:.1f} m/s")
+    if hopf:
+        a.plot(V[:1], amp[:1], "ko", ms=5, label=f"Hopf point {V[0]:.1f} m/s")
+    elif n:
+        a.plot(V[:1], amp[:1], "ks", ms=5, mfc="none", label=f"start {V[0]:.1f} m/s")
     for mask, marker, text in ((np.asarray(branch.fold)[:n], "D", "fold"),
                                (np.asarray(branch.period_doubling)[:n], "^", "period doubling")):
         if mask.any():
-            a.plot(V[1:][mask], amp[1:][mask], marker, color="k", ms=6, mfc="none", label=text)
+            a.plot(V[first:][mask], amp[first:][mask], marker, color="k", ms=6, mfc="none", label=text)
     if critical is not None and bool(np.asarray(critical.fold)):
         a.plot([float(critical.speed)], [1e3 * float(np.asarray(critical.amplitude)[wheelset])], "*", color="C2",
                ms=12, label=f"V_nl = {float(critical.speed):.2f} m/s")
