@@ -9,7 +9,9 @@ scripts write their tables to ``--out``; the files of the default runs are kept 
   the README's suspension section and ``docs/suspensions.md``);
 - ``experiments/second_order.py``: ``second_order.md`` and ``.csv`` (the README's second-order table);
 - ``experiments/limit_cycles.py``: ``limit_cycles.json`` and ``.csv`` (the wagon's branches by continuation, the
-  README's section on limit cycles and ``docs/limit_cycles.md``).
+  README's section on limit cycles and ``docs/limit_cycles.md``);
+- ``experiments/coach_limit_cycles.py``: ``coach_limit_cycles.json`` and ``.csv`` (the coach's fold from a
+  simulated cycle, its Hopf branch and its off-centre steady state; the README's coach section).
 
 Each figure of the text is compared with these files at the digits it prints, so that the text cannot drift from
 the runs. ``notebooks/04_suspension_design.ipynb`` (committed with its outputs, the full 64 x 64 map) is the source
@@ -226,3 +228,28 @@ def test_readme_continuation_figures_are_the_experiments():
     e = wagon["s1002_uic60"]
     assert e["fold_below"] < s["nonlinear_speed"] <= e["nonlinear_vc"]
     _check(README, f"lies in the interval ({e['fold_below']:.1f}, {e['nonlinear_vc']:.1f}] m/s")
+
+
+def test_readme_coach_continuation_and_rest_state_are_the_experiments():
+    """The coach's fold per smoothing width and its extrapolation, the Hopf branch and the off-centre steady state
+    as the README prints them; the extrapolated fold inside the ensemble grid's interval."""
+    r, grid = _json("coach_limit_cycles.json"), _json("coach_bifurcation.json")
+    a, b = r["0.0001"], r["0.00015"]
+    _check(README, f"folds at `V_nl` = {a['nonlinear_speed']:.2f} m/s ({a['fold_amplitude_mm'][0]:.2f} mm at the "
+                   "leading wheelset")
+    _check(README, f"the fold lies at {b['nonlinear_speed']:.2f} m/s")
+    extrapolated = 3 * a["nonlinear_speed"] - 2 * b["nonlinear_speed"]  # linear in the width: 0.1, 0.15 mm -> 0
+    _check(README, f"no smoothing, {extrapolated:.1f} m/s")
+    _check(README, f"lies {100 * (a['nonlinear_speed'] / 100.0 - 1):.1f} % above the 100 m/s")
+    h, rest = r["hopf_branch"], r["off_centre_rest"]
+    _check(README, f"at the Hopf point ({h['hopf_speed']:.2f} m/s on the smoothed table)")
+    _check(README, f"of at most {max(h['max_amplitude_mm']):.2f} mm")
+    s = rest["shift_mm"]
+    _check(README, f"+{s[0]:.2f}, −{-s[1]:.2f}, −{-s[2]:.2f} and +{s[3]:.2f} mm")
+    assert rest["speeds_converged"] == rest["speeds_stable"] == 41 and rest["speed_range"] == [50.0, 250.0]
+    _check(README, f"(slowest mode {rest['slowest_rate']:.3f} 1/s at {rest['slowest_frequency_hz']:.2f} Hz)"
+           .replace("-", "−"))
+    assert rest["centred_real_crossings"] == 0 and rest["real_crossings"] == 0 and rest["hopf"] == 0
+    _check(README, f"takes {a['second_call_s']:.1f} s ({a['branch_points']} cycles; {a['first_call_s']:.1f} s")
+    hi = grid["nonlinear_vc"]
+    assert hi - grid["resolution"] < extrapolated <= hi < a["nonlinear_speed"]

@@ -135,6 +135,11 @@ def test_a_branch_followed_down_from_a_stable_cycle_finds_the_same_fold():
             p = abs(float(getattr(model, name)))
             got, want = float(getattr(jac, name)[k]) * p / value, float(getattr(ref, name)) * p / value
             assert abs(got - want) <= max(1e-5 * abs(want), 1e-9), (k, name, got, want)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    labels = jr.plot.limit_cycles(res.branch, critical=res).axes[0].get_legend_handles_labels()[1]
+    assert "start 90.0 m/s" in labels and not any(lab.startswith("Hopf") for lab in labels)
 
 
 @pytest.mark.parametrize("cycle, words", [
