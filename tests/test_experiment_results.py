@@ -253,3 +253,17 @@ def test_readme_coach_continuation_and_rest_state_are_the_experiments():
     _check(README, f"takes {a['second_call_s']:.1f} s ({a['branch_points']} cycles; {a['first_call_s']:.1f} s")
     hi = grid["nonlinear_vc"]
     assert hi - grid["resolution"] < extrapolated <= hi < a["nonlinear_speed"]
+
+
+def test_readme_ramp_down_extrapolated_with_the_fold_passage_law_is_the_experiments():
+    """The S1002/UIC60 ramp-downs of ``experiments/bifurcation.py`` at two decelerations, extrapolated to zero with
+    ``V = V0 - c a^(2/3)`` (the slow passage through a saddle-node), as the README prints it, and within 0.5 % of
+    the fold by continuation (the smoothing's own error is about 0.3 %)."""
+    s = _json("bifurcation.json")["s1002_uic60"]
+    (a1, a2), (v1, v2) = s["ramp_decelerations"], s["ramp_speeds"]
+    c = (v2 - v1) / (a1 ** (2 / 3) - a2 ** (2 / 3))
+    v0 = v2 + c * a2 ** (2 / 3)
+    fold = _json("limit_cycles.json")["S1002/UIC60"]["nonlinear_speed"]
+    _check(README, f"the same two ramps ({a1:g} and {a2:g} m/s²) give {v0:.2f} m/s, {100 * (v0 / fold - 1):.1f} % "
+                   "above the fold")
+    assert abs(v0 / fold - 1) < 5e-3
