@@ -19,7 +19,9 @@ critical speed ``V_c``, :func:`jaxrail.linear_critical_mode`). Here it is follow
   Broyden's method as corrector from that Jacobian (rank-one updates, no differentiation inside the corrector),
   one ``jax.jacfwd`` of the shooting map at each new cycle (its Jacobian, tangent and monodromy matrix), and a
   step ``ds`` that grows after quick convergence and halves after a failure. The first step leaves the
-  Hopf point along the real part of the critical eigenvector.
+  Hopf point along the real part of the critical eigenvector; or, with ``cycle=(state, period)``, the branch
+  starts from a given cycle made periodic at its speed by Newton's method (hunting found by simulation, on a
+  branch not connected to the Hopf point).
 - **Per cycle:** speed, period, amplitude per wheelset (half the peak-to-peak lateral shift, refined by a parabola
   through the three samples at each extreme), the Floquet multipliers (eigenvalues of ``M``; one is 1, the phase
   shift along the cycle), stability (every other multiplier inside the unit circle), folds (``dV/ds`` changes
@@ -28,15 +30,17 @@ critical speed ``V_c``, :func:`jaxrail.linear_critical_mode`). Here it is follow
 The nonlinear critical speed (:func:`nonlinear_critical_speed`) is the lowest speed at which a stable cycle
 exists on the branch born at the first Hopf point: the lowest fold at which the branch becomes stable, or ``V_c``
 where the branch leaves the Hopf point stable and stays above it. The fold is located on the branch (regula falsi
-on ``dV/ds``); the implicit function theorem on the fold gives its derivatives with respect to the model's
-parameters: those of its speed from first derivatives of the shooting map, those of its amplitude and period from
-the fold system ``g(y, V) = 0, g_y(y, V) phi = 0, <phi0, phi> = 1`` (``y = (x0, T)``) in a backward pass.
+on ``dV/ds``, on the section ``y_1 = 0`` that does not move with the parameters); the implicit function theorem on
+the fold gives its derivatives with respect to the model's parameters: those of its speed from first derivatives
+of the shooting map, those of its amplitude and period from the fold system ``g(y, V) = 0, g_y(y, V) phi = 0,
+<phi0, phi> = 1`` (``y = (x0, T)``) in a backward pass.
 
-Scope: only the branch connected to the first Hopf point of ``[v_min, v_max]`` is followed; cycles on other
-branches (isolas, branches born at other equilibria) are out of reach of the continuation: the ensemble diagram
-(:func:`jaxrail.bifurcation_diagram`) still finds them. The shooting map is as smooth as the model's right-hand
-side: a deadband flange spring or the kinks of a contact table make the fold's derivatives jump where the cycle
-first touches them (``docs/limit_cycles.md``).
+Scope: only the branch connected to the first Hopf point of ``[v_min, v_max]``, or to a given cycle, is followed;
+cycles on other branches (isolas, branches born at other equilibria) are out of reach of the continuation: the
+ensemble diagram (:func:`jaxrail.bifurcation_diagram`) still finds them. The shooting map is as smooth as the
+model's right-hand side: a deadband flange spring makes the fold's derivatives jump where the cycle first touches
+it, and contact tables of real profiles need the C2 smoothing of ``jr.TabulatedGeometry.from_table(...,
+smoothing=w)`` (``docs/limit_cycles.md``).
 """
 
 from __future__ import annotations
