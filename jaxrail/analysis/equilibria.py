@@ -76,18 +76,13 @@ class EquilibriumBranch(eqx.Module):
                 f"real crossing(s), result: {results_summary(self.result)})")
 
 
-def _periodic(model):
-    cyclic = set(model.cyclic_indices)
-    return jnp.asarray([i for i in range(model.n_state) if i not in cyclic])
-
-
 def _rates(model, x, V, per):
     return model.vector_field(jnp.zeros(()), x, model.solver_args(V))[per]
 
 
 @stored_jit
 def _branch(model, speeds, x0):
-    per = _periodic(model)
+    per = jnp.asarray(model.periodic_indices)
 
     def solve(x, V):
         def newton(i, c):

@@ -164,13 +164,16 @@ class _Problem(eqx.Module):
         f = self.model.vector_field(jnp.zeros(()), self.full(z[:self.m]), self.model.solver_args(V))
         return f[jnp.asarray(self.periodic)] / self.scale[:self.m]
 
+    def trajectory(self, xp, T, V):
+        """The states after each of the ``n_steps`` steps (N, n) and the wheelsets' lateral shifts there (N, nw)."""
+        _, ys = self.flow(xp, T, V, trajectory=True)
+        args = self.model.solver_args(V)
+        return ys, jax.vmap(lambda y: self.model.lateral_shifts(jnp.zeros(()), y, args))(ys)
+
     def amplitude(self, u):
         """Half the peak-to-peak lateral shift of each wheelset over the cycle [m] (parabolic refinement)."""
         z = u * self.scale
-        xp, T, V = z[:self.m], z[self.m], z[self.m + 1]
-        _, ys = self.flow(xp, T, V, trajectory=True)
-        args = self.model.solver_args(V)
-        shifts = jax.vmap(lambda y: self.model.lateral_shifts(jnp.zeros(()), y, args))(ys)  # (N, nw)
+        _, shifts = self.trajectory(z[:self.m], z[self.m], z[self.m + 1])
         return 0.5 * (_peak(shifts) + _peak(-shifts))
 
 
@@ -282,14 +285,22 @@ def _hopf(model, mode, periodic):
 def _problem(model, hopf, n_steps, periodic):
     ok = hopf.result == RESULT.ok
     # each state's scale is its magnitude in the Hopf eigenvector (per unit of the leading shift), floored at 1e-3
-    # of the median magnitude: states of other units (damper forces in N, 1e6 per metre) set no floor for the rest
+    # of the median magnitude (_scales): states of other units (damper forces in N, 1e6 per metre) set no floor
+    # for the rest
     mag = jnp.sqrt(hopf.re**2 + hopf.im**2)
-    typical = jnp.nanmedian(jnp.where(mag > 0, mag, jnp.nan))
-    mag = jnp.where(ok & (jnp.max(mag) > 0), jnp.maximum(mag, 1e-3 * typical), 1.0)
+    mag = jnp.where(ok & (jnp.max(mag) > 0), mag, 1.0)
     T0 = jnp.where(ok, 2 * jnp.pi / jnp.where(ok, hopf.omega, 1.0), 1.0)
     V0 = jnp.where(ok, hopf.speed, 1.0)
-    scale = jax.lax.stop_gradient(jnp.concatenate([A_REF * mag, jnp.stack([0.01 * T0, 0.01 * V0])]))
-    return _Problem(model=model, base=model.centred_state(), scale=scale, n_steps=n_steps, periodic=periodic)
+    return _Problem(model=model, base=model.centred_state(), scale=_scales(mag, T0, V0), n_steps=n_steps,
+                    periodic=periodic)
+
+
+def _scales(mag, T0, V0):
+    """The scales of ``(x0[periodic], T, V)``: ``A_REF`` times each state's magnitude per unit of the leading shift,
+    floored at 1e-3 of the median magnitude, 1 % of the period ``T0`` and 1 % of the speed ``V0``."""
+    typical = jnp.nanmedian(jnp.where(mag > 0, mag, jnp.nan))
+    mag = jnp.maximum(mag, 1e-3 * typical)
+    return jax.lax.stop_gradient(jnp.concatenate([A_REF * mag, jnp.stack([0.01 * T0, 0.01 * V0])]))
 
 
 def _system(prob, u, p, u_ref, t, u_prev, ds):
@@ -440,11 +451,6 @@ def _continue(prob: _Problem, start: _Start, v_lo, v_hi, max_points, ds0, ds_max
     return k, code, out
 
 
-def _periodic_indices(model):
-    cyclic = set(model.cyclic_indices)
-    return tuple(i for i in range(model.n_state) if i not in cyclic)
-
-
 def _linear_mode(model, v_lo, v_hi, n_scan, method):
     """The first Hopf crossing of ``[v_lo, v_hi]`` as :func:`jaxrail.linear_critical_mode` finds it (its default
     ``n_iter``), with its implicit derivatives: speed, eigenvalue, right and left eigenvectors, result code."""
@@ -457,21 +463,17 @@ def _cycle_problem(model, state, period, speed, n_steps, periodic):
     per = jnp.asarray(periodic)
     unit = _Problem(model=model, base=model.centred_state(), scale=jnp.ones(len(periodic) + 2), n_steps=n_steps,
                     periodic=periodic)
-    _, ys = unit.flow(state[per], period, speed, trajectory=True)
+    ys, shifts = unit.trajectory(state[per], period, speed)
     half = 0.5 * (jnp.max(ys[:, per], axis=0) - jnp.min(ys[:, per], axis=0))
-    args = model.solver_args(speed)
-    lead = jax.vmap(lambda y: model.lateral_shifts(jnp.zeros(()), y, args)[0])(ys)
-    mag = half / jnp.maximum(0.5 * (jnp.max(lead) - jnp.min(lead)), 1e-12)
-    typical = jnp.nanmedian(jnp.where(mag > 0, mag, jnp.nan))
-    mag = jnp.maximum(mag, 1e-3 * typical)
-    scale = jax.lax.stop_gradient(jnp.concatenate([A_REF * mag, jnp.stack([0.01 * period, 0.01 * speed])]))
-    return _Problem(model=model, base=model.centred_state(), scale=scale, n_steps=n_steps, periodic=periodic)
+    mag = half / jnp.maximum(0.5 * (jnp.max(shifts[:, 0]) - jnp.min(shifts[:, 0])), 1e-12)
+    return _Problem(model=model, base=model.centred_state(), scale=_scales(mag, period, speed), n_steps=n_steps,
+                    periodic=periodic)
 
 
 def _branch(model, v_lo, v_hi, n_steps, max_points, ds0, ds_max, mode, cycle=None):
     """The branch from the Hopf point of the linear critical ``mode`` (or from ``cycle``: state, period, speed and
     direction), its Hopf point, the shooting problem and the internal arrays (scaled unknowns, tangents)."""
-    periodic = _periodic_indices(model)
+    periodic = model.periodic_indices
     hopf = _hopf(model, mode, periodic)
     if cycle is None:
         prob = _problem(model, hopf, n_steps, periodic)
@@ -626,9 +628,8 @@ def _onto_section(prob: _Problem, u):
     (linear interpolation between the fixed steps; the corrector then puts it on the section exactly)."""
     m = prob.m
     z = u * prob.scale
-    _, ys = prob.flow(z[:m], z[m], z[m + 1], trajectory=True)
-    args = prob.model.solver_args(z[m + 1])
-    y1 = jax.vmap(lambda y: prob.model.lateral_shifts(jnp.zeros(()), y, args)[0])(ys)
+    ys, shifts = prob.trajectory(z[:m], z[m], z[m + 1])
+    y1 = shifts[:, 0]
     y1n = jnp.roll(y1, -1)
     k = jnp.argmax((y1 <= 0) & (y1n > 0))
     w = y1[k] / jnp.where(y1n[k] != y1[k], y1[k] - y1n[k], 1.0)

@@ -150,6 +150,13 @@ class AbstractVehicleModel(eqx.Module):
         back after a period, and states held constant (a prescribed speed). Default: none."""
         return ()
 
+    @property
+    def periodic_indices(self) -> tuple[int, ...]:
+        """The other state indices (all but :attr:`cyclic_indices`): the unknowns of a limit cycle and of a steady
+        state (:func:`jaxrail.equilibrium_branch`)."""
+        cyclic = set(self.cyclic_indices)
+        return tuple(i for i in range(self.n_state) if i not in cyclic)
+
     #: ``True`` where the lateral state matrix at the centred state is exactly ``J0 + J1 / V + J2 V`` in the speed
     #: ``V`` (creepages scale with ``1/V``, gyroscopic terms with ``V``, nothing else depends on it): the critical
     #: speed then uses :func:`jaxrail.speed_terms` and the fast crossing search. ``False`` (the default) keeps a
